@@ -1,0 +1,1 @@
+# Benchmarks (Google Benchmark, Release build); not part of the test suite.

@@ -1,0 +1,6 @@
+#!/usr/bin/env bash
+# Sets up (installs missing packages, configures, builds) and runs the test suite with CTest.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+ctest --test-dir build --output-on-failure -j"$(nproc 2>/dev/null || echo 2)" "$@"

@@ -1,0 +1,25 @@
+/// breaksim: particle breakage simulator (Tavares model, Voronoi fragments, Bullet dynamics).
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "cli/cli_common.hpp"
+#include "cli/cmd_model.hpp"
+#include "core/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"breaksim: particle breakage simulation with the Tavares model"};
+  app.require_subcommand(1);
+  int exit_code = 0;
+  breaksim::cli::add_model_command(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : breaksim::cli::kExitBadInput;
+  } catch (const breaksim::InputError& e) {
+    std::cerr << "breaksim: " << e.what() << "\n";
+    return breaksim::cli::kExitBadInput;
+  }
+  return exit_code;
+}

@@ -1,0 +1,162 @@
+#include "core/geometry.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <utility>
+
+namespace breaksim {
+
+MassProperties mass_properties(const ConvexPolyhedron& p) {
+  MassProperties out;
+  if (p.vertices.empty()) return out;
+  // Integrate relative to a reference point inside the bounds to keep round-off small.
+  Vec3 ref = Vec3::Zero();
+  for (const Vec3& v : p.vertices) ref += v;
+  ref /= static_cast<double>(p.vertices.size());
+
+  double vol6 = 0.0;                // 6 x volume
+  Vec3 first = Vec3::Zero();        // 24 x first moment
+  Mat3 second = Mat3::Zero();       // 120 x second moment  int x x^T dV
+  for (const auto& face : p.faces) {
+    const Vec3 a = p.vertices[face[0]] - ref;
+    for (size_t k = 1; k + 1 < face.size(); ++k) {
+      const Vec3 b = p.vertices[face[k]] - ref;
+      const Vec3 c = p.vertices[face[k + 1]] - ref;
+      // Tetrahedron (0, a, b, c): det = 6 V; int x dV = det/24 (a+b+c);
+      // int x x^T dV = det/120 (a a^T + b b^T + c c^T + s s^T), s = a+b+c.
+      const double det = a.dot(b.cross(c));
+      const Vec3 s = a + b + c;
+      vol6 += det;
+      first += det * s;
+      second += det * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+    }
+  }
+  out.volume = vol6 / 6.0;
+  if (out.volume == 0.0) return out;
+  const Vec3 cen_rel = first / (4.0 * vol6);  // (first/24) / (vol6/6)
+  Mat3 cov = second / 120.0;                   // about ref
+  cov -= out.volume * cen_rel * cen_rel.transpose();  // shift to centroid
+  out.centroid = ref + cen_rel;
+  out.inertia_per_density = cov.trace() * Mat3::Identity() - cov;
+  return out;
+}
+
+PrincipalFrame principal_frame(const Mat3& inertia) {
+  Eigen::SelfAdjointEigenSolver<Mat3> es(inertia);
+  PrincipalFrame f;
+  f.moments = es.eigenvalues();
+  f.axes = es.eigenvectors();
+  // Deterministic signs: the largest-magnitude component of each of the first two axes is
+  // positive; the third completes a right-handed frame.
+  for (int k = 0; k < 2; ++k) {
+    Eigen::Index i = 0;
+    f.axes.col(k).cwiseAbs().maxCoeff(&i);
+    if (f.axes(i, k) < 0) f.axes.col(k) *= -1.0;
+  }
+  f.axes.col(2) = f.axes.col(0).cross(f.axes.col(1));
+  return f;
+}
+
+Vec3 principal_box_extents(const ConvexPolyhedron& p) {
+  const MassProperties mp = mass_properties(p);
+  const PrincipalFrame f = principal_frame(mp.inertia_per_density);
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  for (const Vec3& v : p.vertices) {
+    const Vec3 q = f.axes.transpose() * (v - mp.centroid);
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  Vec3 e = hi - lo;
+  std::sort(e.data(), e.data() + 3, std::greater<double>());
+  return e;
+}
+
+double sieve_size(const ConvexPolyhedron& p) { return principal_box_extents(p)[1]; }
+
+ConvexPolyhedron transformed(const ConvexPolyhedron& p, const Mat3& R, const Vec3& t) {
+  ConvexPolyhedron q = p;
+  for (Vec3& v : q.vertices) v = R * v + t;
+  return q;
+}
+
+ConvexPolyhedron scaled(const ConvexPolyhedron& p, double s) {
+  ConvexPolyhedron q = p;
+  for (Vec3& v : q.vertices) v *= s;
+  return q;
+}
+
+void face_plane(const ConvexPolyhedron& p, size_t f, Vec3& n, double& d) {
+  // Newell's method: robust normal of a planar polygon.
+  const auto& face = p.faces[f];
+  Vec3 nn = Vec3::Zero();
+  Vec3 c = Vec3::Zero();
+  for (size_t k = 0; k < face.size(); ++k) {
+    const Vec3& a = p.vertices[face[k]];
+    const Vec3& b = p.vertices[face[(k + 1) % face.size()]];
+    nn += a.cross(b);
+    c += a;
+  }
+  c /= static_cast<double>(face.size());
+  n = nn.normalized();
+  d = n.dot(c);
+}
+
+void bounds(const ConvexPolyhedron& p, Vec3& lo, Vec3& hi) {
+  lo = Vec3::Constant(1e300);
+  hi = Vec3::Constant(-1e300);
+  for (const Vec3& v : p.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+}
+
+std::string check_convex_polyhedron(const ConvexPolyhedron& p, double tol) {
+  std::ostringstream why;
+  if (p.vertices.size() < 4) return "fewer than 4 vertices";
+  if (p.faces.size() < 4) return "fewer than 4 faces";
+  for (const Vec3& v : p.vertices) {
+    if (!v.allFinite()) return "a vertex is not finite";
+  }
+  std::map<std::pair<int, int>, int> edges;
+  const int nv = static_cast<int>(p.vertices.size());
+  for (const auto& face : p.faces) {
+    if (face.size() < 3) return "a face has fewer than 3 vertices";
+    for (size_t k = 0; k < face.size(); ++k) {
+      const int a = face[k], b = face[(k + 1) % face.size()];
+      if (a < 0 || a >= nv || b < 0 || b >= nv) return "a face index is out of range";
+      if (++edges[{a, b}] > 1) return "an edge is used twice in the same direction (faces not consistently oriented)";
+    }
+  }
+  for (const auto& [e, count] : edges) {
+    if (!edges.count({e.second, e.first})) return "the surface is open (an edge belongs to one face only)";
+  }
+  const MassProperties mp = mass_properties(p);
+  Vec3 lo, hi;
+  bounds(p, lo, hi);
+  const double size = (hi - lo).maxCoeff();
+  if (!(mp.volume > 1e-12 * size * size * size)) return "zero or negative volume";
+  for (size_t f = 0; f < p.faces.size(); ++f) {
+    Vec3 n;
+    double d;
+    face_plane(p, f, n, d);
+    for (const Vec3& v : p.vertices) {
+      if (n.dot(v) - d > tol * size) return "not convex (a vertex lies outside a face plane)";
+    }
+  }
+  return {};
+}
+
+ConvexPolyhedron make_box(const Vec3& h) {
+  ConvexPolyhedron b;
+  for (int i = 0; i < 8; ++i) {
+    b.vertices.emplace_back((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(), (i & 4) ? h.z() : -h.z());
+  }
+  b.faces = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  return b;
+}
+
+}  // namespace breaksim

@@ -1,0 +1,78 @@
+#include "scene/materials.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "scene/toml_reader.hpp"
+
+namespace breaksim::scene {
+namespace fs = std::filesystem;
+
+std::string assets_dir() {
+  if (const char* env = std::getenv("BREAKSIM_ASSETS"); env && *env) return env;
+  return BREAKSIM_ASSETS_DIR;
+}
+
+std::vector<std::string> material_presets() {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(fs::path(assets_dir()) / "materials", ec)) {
+    if (e.path().extension() == ".toml") names.push_back(e.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+namespace {
+model::Material read_material(const toml::table& t, const std::string& where) {
+  TomlReader r(t, where);
+  model::Material m;
+  m.name = r.string("name");
+  m.gamma = r.number("gamma");
+  m.sigma2 = r.number("sigma2");
+  m.A = r.number("A");
+  m.b_prime = r.number("b_prime");
+  m.E_inf = r.quantity("E_inf", Dimension::SpecificEnergy);
+  m.d0 = r.quantity("d0", Dimension::Length);
+  m.phi = r.number("phi");
+  m.emax_ratio = r.number("emax_ratio");
+  const auto a = r.number_array("alpha", 7), b = r.number_array("beta", 7);
+  std::copy(a.begin(), a.end(), m.alpha.begin());
+  std::copy(b.begin(), b.end(), m.beta.begin());
+  m.density = r.quantity("density", Dimension::Density);
+  m.youngs_modulus = r.quantity("youngs_modulus", Dimension::Pressure);
+  m.poisson_ratio = r.number("poisson_ratio");
+  r.reject_unknown();
+  if (auto err = model::validate(m); !err.empty()) throw InputError(where + ": " + err);
+  return m;
+}
+}  // namespace
+
+model::Material parse_material(const std::string& text, const std::string& where) {
+  try {
+    return read_material(toml::parse(text, where), where);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream msg;
+    msg << where << ":" << e.source().begin.line << ": " << e.description();
+    throw InputError(msg.str());
+  }
+}
+
+model::Material load_material(const std::string& name_or_path) {
+  fs::path p(name_or_path);
+  const bool looks_like_path = name_or_path.find('/') != std::string::npos || p.extension() == ".toml";
+  if (!looks_like_path) {
+    p = fs::path(assets_dir()) / "materials" / (name_or_path + ".toml");
+    if (!fs::exists(p)) {
+      std::string list;
+      for (const auto& n : material_presets()) list += (list.empty() ? "" : ", ") + n;
+      throw InputError("unknown material '" + name_or_path + "' (presets: " + list + "; or give a path to a .toml file)");
+    }
+  }
+  return read_material(parse_toml_file(p.string()), p.string());
+}
+
+}  // namespace breaksim::scene

@@ -1,0 +1,48 @@
+#pragma once
+/// \file Strict reading of TOML tables: every key is read through here, so that unknown keys,
+/// missing keys and wrong units are reported with the key's full name and the file.
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "core/units.hpp"
+
+namespace breaksim::scene {
+
+/// Wraps one TOML table; `where` prefixes messages (file name and table path).
+class TomlReader {
+public:
+  TomlReader(const toml::table& t, std::string where, std::string prefix = "");
+
+  /// Required / optional quantity in SI: a bare number is SI, a string carries a unit suffix.
+  double quantity(const std::string& key, Dimension d);
+  std::optional<double> quantity_opt(const std::string& key, Dimension d);
+  double number(const std::string& key);
+  std::optional<double> number_opt(const std::string& key);
+  std::optional<long long> integer_opt(const std::string& key);
+  std::string string(const std::string& key);
+  std::optional<std::string> string_opt(const std::string& key);
+  std::optional<bool> boolean_opt(const std::string& key);
+  std::vector<double> number_array(const std::string& key, size_t expected_size);
+  /// A sub-table, if present.
+  std::optional<TomlReader> table_opt(const std::string& key);
+
+  /// Throws InputError naming the first key that was never read.
+  void reject_unknown() const;
+  /// "file: key" prefix for a message about `key`.
+  std::string at(const std::string& key) const;
+
+private:
+  const toml::node* get(const std::string& key);
+  const toml::table* table_;
+  std::string where_, prefix_;
+  std::set<std::string> used_;
+};
+
+/// Parses TOML text; throws InputError with the file name, line and column on a syntax error.
+toml::table parse_toml_file(const std::string& path);
+
+}  // namespace breaksim::scene
