@@ -66,3 +66,7 @@ add_subdirectory(src)
 enable_testing()
 add_subdirectory(tests)
 add_subdirectory(bench)
+
+# Generator of the built-in meshes in assets/meshes/ (run by hand; outputs are committed).
+add_executable(make_meshes tools/make_meshes.cpp)
+target_link_libraries(make_meshes PRIVATE breaksim_sim)

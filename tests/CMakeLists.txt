@@ -1,17 +1,15 @@
 include(GoogleTest)
+# One test executable per module; tests/<module>/ mirrors src/<module>/.
 function(breaksim_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "BREAKSIM_ASSETS=${BREAKSIM_ASSETS_DIR}")
 endfunction()
 
-breaksim_test(test_core core/test_units.cpp core/test_geometry.cpp core/test_size_distribution.cpp)
-target_link_libraries(test_core PRIVATE breaksim_core)
-
-breaksim_test(test_model model/test_tavares.cpp)
-target_link_libraries(test_model PRIVATE breaksim_model Boost::headers)
-
-breaksim_test(test_scene scene/test_materials.cpp)
-target_link_libraries(test_scene PRIVATE breaksim_scene)
-
+add_subdirectory(core)
+add_subdirectory(model)
+add_subdirectory(fragmenter)
+add_subdirectory(sim)
+add_subdirectory(scene)
+add_subdirectory(render)
 add_subdirectory(cli)

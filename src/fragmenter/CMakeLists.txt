@@ -1,0 +1,1 @@
+# The fragmenter (owns Voro++): filled by the fragmenter issue.

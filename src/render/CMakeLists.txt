@@ -1,0 +1,1 @@
+# The off-screen renderer (owns OSMesa): filled by the renderer issue.

@@ -1,0 +1,1 @@
+# fragmenter tests: filled by the fragmenter issue

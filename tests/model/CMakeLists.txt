@@ -1,0 +1,2 @@
+breaksim_test(test_model test_tavares.cpp)
+target_link_libraries(test_model PRIVATE breaksim_model)

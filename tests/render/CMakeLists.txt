@@ -1,0 +1,1 @@
+# renderer tests: filled by the renderer issue

@@ -1,0 +1,2 @@
+breaksim_test(test_scene test_materials.cpp)
+target_link_libraries(test_scene PRIVATE breaksim_scene)
