@@ -1,6 +1,8 @@
 #pragma once
 /// \file Voronoi fragmenter: cuts a convex parent into convex fragments whose mass-size
 /// distribution follows a target cumulative distribution. Owns Voro++ (never in this header).
+/// Collision-hull simplification (a vertex cap) is done by the simulation (sim::simplify_hull),
+/// which owns the hull algorithm; the fragments here are the exact cells.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -15,9 +17,6 @@ namespace breaksim::fragmenter {
 struct FragmenterSettings {
   /// Minimum fragment size kept as a body; smaller cells go to the fines record (unit: m).
   double d_min = 0.25e-3;
-  /// Maximum vertex count of a fragment's collision hull (mass properties always come from
-  /// the exact cell); 0 = no simplification (dimensionless).
-  int max_hull_vertices = 64;
   /// Refinement of fragment sizes toward the impact point: 0 = none (dimensionless, >= 0).
   double impact_refinement = 1.0;
   /// Maximum number of cells one parent is cut into (bounds the cost) (dimensionless).
@@ -27,7 +26,6 @@ struct FragmenterSettings {
 /// One convex fragment, in the parent's frame (SI units).
 struct Fragment {
   ConvexPolyhedron cell;          ///< the exact cell (unit: m)
-  ConvexPolyhedron hull;          ///< collision hull: the cell or a simplification of it (unit: m)
   double volume = 0.0;            ///< exact cell volume (unit: m^3)
   double mass = 0.0;              ///< (unit: kg)
   Vec3 centroid = Vec3::Zero();   ///< (unit: m)

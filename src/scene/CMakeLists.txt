@@ -1,3 +1,3 @@
-add_library(breaksim_scene STATIC toml_reader.cpp materials.cpp)
-target_link_libraries(breaksim_scene PUBLIC breaksim_sim breaksim_model tomlplusplus::tomlplusplus)
+add_library(breaksim_scene STATIC toml_reader.cpp materials.cpp mesh.cpp)
+target_link_libraries(breaksim_scene PUBLIC breaksim_sim breaksim_model tomlplusplus::tomlplusplus PRIVATE assimp::assimp)
 target_compile_definitions(breaksim_scene PRIVATE BREAKSIM_ASSETS_DIR="${BREAKSIM_ASSETS_DIR}")

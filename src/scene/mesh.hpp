@@ -1,0 +1,27 @@
+#pragma once
+/// \file Particle shapes from mesh files (assimp: OBJ, STL, PLY, ...).
+#include <string>
+
+#include "core/geometry.hpp"
+
+namespace breaksim::scene {
+
+/// A loaded particle shape.
+struct LoadedShape {
+  ConvexPolyhedron shape;  ///< convex, centred on its centroid, in the file's units
+  std::string warning;     ///< non-empty if the mesh was not convex and its hull was taken
+};
+
+/// Loads a closed mesh and returns its convex hull centred on the centroid. A non-convex mesh
+/// is replaced by its hull (with a warning). Throws InputError for a missing or unreadable
+/// file, an open surface, or zero volume.
+LoadedShape load_mesh(const std::string& path);
+
+/// Resolves a shape name: "ore", "cube", "sphere" (built-in meshes under assets/meshes/) or a
+/// path to a mesh file.
+LoadedShape load_shape(const std::string& name_or_path);
+
+/// `shape` translated to its centroid and scaled so that its sieve size is `size` (unit: m).
+ConvexPolyhedron scaled_to_sieve_size(const ConvexPolyhedron& shape, double size);
+
+}  // namespace breaksim::scene
