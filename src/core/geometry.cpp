@@ -77,6 +77,13 @@ Vec3 principal_box_extents(const ConvexPolyhedron& p) {
 
 double sieve_size(const ConvexPolyhedron& p) { return principal_box_extents(p)[1]; }
 
+ConvexPolyhedron scaled_to_sieve_size(const ConvexPolyhedron& shape, double size) {
+  ConvexPolyhedron p = shape;
+  const Vec3 c = mass_properties(p).centroid;
+  for (Vec3& v : p.vertices) v -= c;
+  return scaled(p, size / sieve_size(p));
+}
+
 ConvexPolyhedron transformed(const ConvexPolyhedron& p, const Mat3& R, const Vec3& t) {
   ConvexPolyhedron q = p;
   for (Vec3& v : q.vertices) v = R * v + t;

@@ -1,6 +1,7 @@
 #pragma once
 /// \file Convex polyhedra and their exact mass properties (SI units throughout).
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,9 @@ Vec3 principal_box_extents(const ConvexPolyhedron& p);
 /// extent of the body's box aligned with its principal axes of inertia. A body of this size
 /// passes a square sieve aperture of about that size; a cube of edge a has sieve size a.
 double sieve_size(const ConvexPolyhedron& p);
+
+/// `shape` translated to its centroid and scaled so that its sieve size is `size` (unit: m).
+ConvexPolyhedron scaled_to_sieve_size(const ConvexPolyhedron& shape, double size);
 
 /// Returns p with every vertex mapped by x -> R x + t.
 ConvexPolyhedron transformed(const ConvexPolyhedron& p, const Mat3& R, const Vec3& t);

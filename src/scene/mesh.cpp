@@ -69,11 +69,4 @@ LoadedShape load_shape(const std::string& name) {
   return load_mesh(name);
 }
 
-ConvexPolyhedron scaled_to_sieve_size(const ConvexPolyhedron& shape, double size) {
-  ConvexPolyhedron p = shape;
-  const Vec3 c = mass_properties(p).centroid;
-  for (Vec3& v : p.vertices) v -= c;
-  return scaled(p, size / sieve_size(p));
-}
-
 }  // namespace breaksim::scene

@@ -21,7 +21,4 @@ LoadedShape load_mesh(const std::string& path);
 /// path to a mesh file.
 LoadedShape load_shape(const std::string& name_or_path);
 
-/// `shape` translated to its centroid and scaled so that its sieve size is `size` (unit: m).
-ConvexPolyhedron scaled_to_sieve_size(const ConvexPolyhedron& shape, double size);
-
 }  // namespace breaksim::scene

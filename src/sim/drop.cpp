@@ -1,0 +1,187 @@
+#include "sim/drop.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include <Eigen/Geometry>
+
+#include "core/error.hpp"
+#include "core/size_distribution.hpp"
+#include "model/tavares.hpp"
+
+namespace breaksim::sim {
+namespace {
+
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+}  // namespace
+
+Mat3 random_rotation(double u1, double u2, double u3) {
+  const double a = std::sqrt(1 - u1), b = std::sqrt(u1), t1 = 2 * M_PI * u2, t2 = 2 * M_PI * u3;
+  return Eigen::Quaterniond(b * std::cos(t2), a * std::sin(t1), a * std::cos(t1), b * std::sin(t2))
+      .normalized()
+      .toRotationMatrix();
+}
+
+DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<ContactEvent>* events_out,
+                           std::vector<LaneSnapshot>* snapshots, LaneTiming* timing, double* energy_created,
+                           double* max_mass_error) {
+  const std::uint64_t lane_seed = mix(mix(spec.seed) ^ static_cast<std::uint64_t>(lane_index));
+  model::Rng rng(lane_seed);
+  ConvexPolyhedron shape = scaled_to_sieve_size(spec.shape, spec.size);
+  if (spec.random_orientation) {
+    const double u1 = model::uniform_open01(rng), u2 = model::uniform_open01(rng), u3 = model::uniform_open01(rng);
+    shape = transformed(shape, random_rotation(u1, u2, u3), Vec3::Zero());
+  }
+  double zmin = INFINITY;
+  for (const Vec3& v : shape.vertices) zmin = std::min(zmin, v.z());
+  const double gap = spec.start_gap * spec.size;
+  shape = transformed(shape, Mat3::Identity(), Vec3(0, 0, gap - zmin));
+  // Ballistic flight over the gap in closed form: v_impact^2 = v_start^2 + 2 g gap.
+  const double g = spec.settings.gravity;
+  const double v0 = std::sqrt(std::max(0.0, spec.impact_velocity * spec.impact_velocity - 2 * g * gap));
+
+  Lane lane(spec.material, spec.settings, lane_seed, true, std::max(0.02, 10 * spec.size));
+  InitialBody ib;
+  ib.shape = shape;
+  ib.velocity = Vec3(0, 0, -v0);
+  ib.size = spec.size;
+  const int id = lane.add(ib);
+
+  DropParticle out;
+  out.lane = lane_index;
+  out.mass = lane.initial_mass();
+  out.fracture_energy = lane.bodies().front().initial_fracture_energy;
+  double next_snap = 0;
+  auto snap = [&] {
+    if (snapshots && spec.snapshot_interval > 0 && lane.time() >= next_snap - 1e-12 * spec.snapshot_interval) {
+      snapshots->push_back({lane.time(), lane.bodies()});
+      next_snap += spec.snapshot_interval;
+    }
+  };
+  snap();
+  while (lane.time() < spec.time_limit) {
+    double max_dt = spec.time_limit - lane.time();
+    if (snapshots && spec.snapshot_interval > 0) max_dt = std::min(max_dt, next_snap - lane.time());
+    if (out.first_impact_time >= 0 && spec.after > 0) max_dt = std::min(max_dt, out.first_impact_time + spec.after - lane.time());
+    if (max_dt <= 0) max_dt = 1e-12;
+    lane.step(max_dt);
+    out.max_bodies = std::max(out.max_bodies, static_cast<int>(lane.bodies().size()));
+    snap();
+    if (out.first_impact_time < 0 && !lane.events().empty()) {
+      const ContactEvent& e = lane.events().front();
+      out.first_impact_time = e.time;
+      out.broken = e.body_a == id && e.broke_a;
+      out.absorbed_specific_energy = e.body_a == id ? e.specific_energy_a : e.specific_energy_b;
+      out.t10_target = e.t10_a;
+    }
+    if (out.first_impact_time >= 0) {
+      if (spec.after > 0) {
+        if (lane.time() >= out.first_impact_time + spec.after * (1 - 1e-12)) break;
+      } else if (lane.all_asleep() || lane.all_separated()) {
+        break;
+      }
+    }
+  }
+  out.end_time = lane.time();
+  out.steps = lane.steps();
+  out.events = static_cast<int>(lane.events().size());
+  for (const BodyView& b : lane.bodies()) {
+    out.progeny_sizes.push_back(b.size);
+    out.progeny_masses.push_back(b.mass);
+  }
+  for (const FinesRecord& f : lane.fines()) {
+    out.fines_sizes.insert(out.fines_sizes.end(), f.sizes.begin(), f.sizes.end());
+    out.fines_masses.insert(out.fines_masses.end(), f.masses.begin(), f.masses.end());
+  }
+  out.fragments = static_cast<int>(out.progeny_sizes.size());
+  if (lane.broken_count() > 0) {
+    std::vector<double> sizes = out.progeny_sizes, masses = out.progeny_masses;
+    const double sieve = spec.size / 10.0;
+    out.t10_resolved = passing_of({sieve}, sizes, masses)[0];
+    sizes.insert(sizes.end(), out.fines_sizes.begin(), out.fines_sizes.end());
+    masses.insert(masses.end(), out.fines_masses.begin(), out.fines_masses.end());
+    out.t10 = passing_of({sieve}, sizes, masses)[0];
+  }
+  out.state_hash = lane.state_hash();
+  if (events_out) *events_out = lane.events();
+  if (timing) *timing = lane.timing();
+  if (energy_created) *energy_created = lane.energy_created() + lane.replacement_energy_created();
+  if (max_mass_error) *max_mass_error = lane.max_mass_error();
+  return out;
+}
+
+DropResult run_drop(const DropSpec& spec, int threads, const std::function<void(int, int)>& progress) {
+  if (spec.count <= 0) throw InputError("count: must be at least 1");
+  if (!(spec.impact_velocity > 0)) throw InputError("impact velocity: must be positive");
+  if (!(spec.size > 0)) throw InputError("size: must be positive");
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::min(threads, spec.count);
+  const auto t0 = std::chrono::steady_clock::now();
+  const size_t n = static_cast<size_t>(spec.count);
+  DropResult r;
+  r.threads = threads;
+  r.particles.resize(n);
+  r.events.resize(n);
+  if (spec.snapshot_interval > 0) r.snapshots.resize(n);
+  std::vector<LaneTiming> timings(n);
+  std::vector<double> created(n), mass_err(n);
+  std::atomic<int> next{0}, done{0};
+  std::mutex error_mutex;
+  std::string error;
+  auto worker = [&] {
+    for (int i = next++; i < spec.count; i = next++) {
+      try {
+        const size_t k = static_cast<size_t>(i);
+        r.particles[k] = run_drop_lane(spec, i, &r.events[k], spec.snapshot_interval > 0 ? &r.snapshots[k] : nullptr,
+                                       &timings[k], &created[k], &mass_err[k]);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (error.empty()) error = "drop " + std::to_string(i) + ": " + e.what();
+      }
+      ++done;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 0; k < threads; ++k) pool.emplace_back(worker);
+  while (progress && done.load() < spec.count) {
+    progress(done.load(), spec.count);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  for (auto& th : pool) th.join();
+  if (progress) progress(spec.count, spec.count);
+  if (!error.empty()) throw std::runtime_error(error);
+
+  std::uint64_t h = 1469598103934665603ULL;
+  for (size_t k = 0; k < n; ++k) {
+    const DropParticle& p = r.particles[k];
+    r.initial_mass += p.mass;
+    for (double m : p.progeny_masses) r.body_mass += m;
+    for (double m : p.fines_masses) r.fines_mass += m;
+    r.steps += p.steps;
+    r.kinetic_energy_created += created[k];
+    r.max_mass_error_relative = std::max(r.max_mass_error_relative, mass_err[k]);
+    r.timing.bullet += timings[k].bullet;
+    r.timing.breakage += timings[k].breakage;
+    r.timing.fragmenter += timings[k].fragmenter;
+    r.max_bodies = std::max(r.max_bodies, p.max_bodies);
+    r.total_bodies_end += p.fragments;
+    r.impact_energy += 0.5 * p.mass * spec.impact_velocity * spec.impact_velocity;
+    h = (h ^ p.state_hash) * 1099511628211ULL;
+  }
+  r.state_hash = h;
+  r.mass_error_relative = std::abs(r.body_mass + r.fines_mass - r.initial_mass) / r.initial_mass;
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace breaksim::sim

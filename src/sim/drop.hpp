@@ -1,0 +1,96 @@
+#pragma once
+/// \file Drop tests: N particles, each in its own lane (Bullet world), dropped on the anvil.
+/// Lanes run in parallel, one world per thread; results do not depend on the thread count.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/geometry.hpp"
+#include "model/material.hpp"
+#include "sim/lane.hpp"
+#include "sim/settings.hpp"
+
+namespace breaksim::sim {
+
+/// A drop test, SI units. The flight is ballistic and computed in closed form: each particle
+/// starts `start_gap` above the anvil with the velocity that makes its impact speed exactly
+/// `impact_velocity`.
+struct DropSpec {
+  model::Material material;
+  ConvexPolyhedron shape;          ///< particle shape, any size (scaled to `size`) (unit: m)
+  double size = 5.47e-3;           ///< sieve size of each particle = model size class L (unit: m)
+  int count = 48;                  ///< number of drops (the paper's grid: 48)
+  double impact_velocity = 0.0;    ///< normal impact speed (unit: m/s), > 0
+  std::uint64_t seed = 1;          ///< drives orientations, fracture energies and fragments
+  bool random_orientation = true;  ///< uniformly random orientation per particle
+  double start_gap = 0.01;         ///< gap between the lowest vertex and the anvil, fraction of size
+  double time_limit = 0.02;        ///< simulated time limit per drop (unit: s)
+  /// Follow the bodies this long after the first impact (unit: s); 0 = until the measurement
+  /// is complete (bodies asleep or separated from the anvil).
+  double after = 0.0;
+  /// Record body snapshots every this much simulated time (unit: s); 0 = none.
+  double snapshot_interval = 0.0;
+  SimSettings settings;
+};
+
+/// Snapshot of one lane at one time.
+struct LaneSnapshot {
+  double time = 0.0;  ///< (unit: s)
+  std::vector<BodyView> bodies;
+};
+
+/// Result for one dropped particle.
+struct DropParticle {
+  int lane = 0;
+  bool broken = false;                 ///< broke at its first impact
+  int events = 0;                      ///< stressing events in its lane
+  double absorbed_specific_energy = 0; ///< specific energy of its first impact (unit: J/kg)
+  double fracture_energy = 0;          ///< its sampled fracture energy E_0 (unit: J/kg)
+  double mass = 0;                     ///< (unit: kg)
+  double t10_target = 0;               ///< model t10 of the breakage (mass %); 0 if unbroken
+  double t10 = 0;                      ///< realised t10 of its progeny, fragments + fines (mass %)
+  double t10_resolved = 0;             ///< realised t10 of its fragments only (mass %)
+  int fragments = 0;                   ///< bodies descending from it at the end
+  std::vector<double> progeny_sizes, progeny_masses;  ///< fragments at the end (unit: m, kg)
+  std::vector<double> fines_sizes, fines_masses;      ///< fines (unit: m, kg)
+  double first_impact_time = -1;       ///< (unit: s)
+  double end_time = 0;                 ///< (unit: s)
+  std::uint64_t steps = 0;
+  std::uint64_t state_hash = 0;
+  int max_bodies = 1;
+};
+
+struct DropResult {
+  std::vector<DropParticle> particles;
+  std::vector<std::vector<ContactEvent>> events;      ///< per lane
+  std::vector<std::vector<LaneSnapshot>> snapshots;   ///< per lane, if requested
+  double initial_mass = 0, body_mass = 0, fines_mass = 0;  ///< (unit: kg)
+  double mass_error_relative = 0;        ///< |bodies + fines - initial| / initial at the end
+  double max_mass_error_relative = 0;    ///< the largest seen after any step of any lane
+  double kinetic_energy_created = 0;     ///< energy created by integration and replacement (unit: J)
+  double impact_energy = 0;              ///< sum of 1/2 m v^2 at impact (unit: J)
+  std::uint64_t steps = 0;
+  std::uint64_t state_hash = 0;          ///< combines every lane's hash in lane order
+  double wall_seconds = 0;
+  LaneTiming timing;                     ///< summed over lanes (unit: s of CPU)
+  int max_bodies = 0;                    ///< largest body count of a lane
+  int total_bodies_end = 0;
+  int threads = 1;
+};
+
+/// Runs the drops on `threads` threads (0 = all cores). `progress(done, total)` is called
+/// from the calling thread about 10 times a second (may be empty).
+DropResult run_drop(const DropSpec& spec, int threads = 0,
+                    const std::function<void(int, int)>& progress = {});
+
+/// Runs one lane (exposed for tests).
+DropParticle run_drop_lane(const DropSpec& spec, int lane, std::vector<ContactEvent>* events = nullptr,
+                           std::vector<LaneSnapshot>* snapshots = nullptr, LaneTiming* timing = nullptr,
+                           double* kinetic_energy_created = nullptr, double* max_mass_error = nullptr);
+
+/// Uniformly random rotation from three uniform variates in [0, 1) (Shoemake).
+Mat3 random_rotation(double u1, double u2, double u3);
+
+}  // namespace breaksim::sim

@@ -1,0 +1,570 @@
+#include "sim/lane.hpp"
+
+#include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/error.hpp"
+#include "fragmenter/fragmenter.hpp"
+#include "model/tavares.hpp"
+#include "sim/convex_hull.hpp"
+#include "sim/units.hpp"
+
+namespace breaksim::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+btVector3 vec_bt(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+Vec3 from_bt(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+btMatrix3x3 mat_bt(const Mat3& m) {
+  return {m(0, 0), m(0, 1), m(0, 2), m(1, 0), m(1, 1), m(1, 2), m(2, 0), m(2, 1), m(2, 2)};
+}
+Mat3 from_bt(const btMatrix3x3& m) {
+  Mat3 r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = m[i][j];
+  return r;
+}
+
+std::uint64_t splitmix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+struct Hasher {
+  std::uint64_t h = 1469598103934665603ULL;
+  void bytes(const void* p, size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ULL;
+  }
+  void add(double v) { bytes(&v, sizeof v); }
+  void add(std::int64_t v) { bytes(&v, sizeof v); }
+};
+
+/// Contact stiffness k = Y / (1 - nu^2) (model-notes.md); infinite for a rigid anvil.
+double stiffness(double Y, double nu) { return Y > 0 ? Y / (1.0 - nu * nu) : INFINITY; }
+
+}  // namespace
+
+struct Lane::Impl {
+  // One body of the lane. Bullet's body frame is the principal frame of the exact cell.
+  struct Body {
+    int id = 0, parent = -1, origin = 0, generation = 0;
+    double size = 0.0;                 // sieve size (m)
+    double size_class = 0.0;           // L used by the model (m)
+    double mass = 0.0;                 // kg
+    Vec3 inertia_diag = Vec3::Zero();  // principal moments (kg m^2)
+    ConvexPolyhedron cell;             // exact cell in the body frame (m)
+    double E0 = 0.0, En = 0.0;         // fracture energies (J/kg)
+    double absorbed = 0.0;             // J/kg
+    double rest_time = 0.0;            // s spent below rest thresholds
+    std::unique_ptr<btConvexHullShape> shape;
+    std::unique_ptr<btRigidBody> rb;
+    // Velocities before the current step (sim units).
+    btVector3 v_pre{0, 0, 0}, w_pre{0, 0, 0};
+  };
+
+  model::Material mat;
+  SimSettings s;
+  std::uint64_t seed;
+  model::Rng rng;
+  double L_anvil;  // anvil half size (m)
+
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  std::unique_ptr<btBoxShape> anvil_shape;
+  std::unique_ptr<btRigidBody> anvil;
+  double anvil_mass = 0.0;
+
+  std::vector<std::unique_ptr<Body>> bodies;  // in creation order (deterministic)
+  int next_id = 0;
+  double t = 0.0;
+  std::uint64_t nsteps = 0;
+  std::vector<ContactEvent> events;
+  std::vector<FinesRecord> fines;
+  double fines_mass = 0.0, initial_mass = 0.0, max_mass_error = 0.0;
+  double energy_created = 0.0, replacement_created = 0.0, fines_energy = 0.0;
+  double last_energy = NAN;
+  std::map<std::pair<int, int>, bool> in_contact;  // pairs touching at the last step
+  std::vector<int> touching;                        // per body index: touching anything
+  int broken = 0;
+  LaneTiming timing;
+
+  Impl(const model::Material& m, const SimSettings& st, std::uint64_t sd, bool with_anvil, double half, double amass)
+      : mat(m), s(st), seed(sd), rng(splitmix(sd)), L_anvil(half), anvil_mass(amass) {
+    world.setGravity(btVector3(0, 0, -s.gravity * units::kAcceleration));
+    btContactSolverInfo& si = world.getSolverInfo();
+    si.m_numIterations = s.solver_iterations;
+    si.m_splitImpulse = 1;
+    si.m_splitImpulsePenetrationThreshold = 0;  // engine-notes: restitution and spawning correct
+    si.m_restitutionVelocityThreshold = units::velocity_to_sim(s.restitution_velocity_threshold);
+    si.m_linearSlop = 0;
+    if (with_anvil) {
+      const double h = units::length_to_sim(half);
+      // Top face at z = 0; thickness h/2.
+      anvil_shape = std::make_unique<btBoxShape>(btVector3(h, h, 0.25 * h));
+      anvil_shape->setMargin(std::min(0.05 * h, units::length_to_sim(s.margin_fraction * s.d_min)));
+      anvil_shape->initializePolyhedralFeatures();
+      btVector3 inertia(0, 0, 0);
+      const double am = anvil_mass;
+      if (am > 0) anvil_shape->calculateLocalInertia(am, inertia);
+      btRigidBody::btRigidBodyConstructionInfo ci(am, nullptr, anvil_shape.get(), inertia);
+      ci.m_startWorldTransform.setIdentity();
+      ci.m_startWorldTransform.setOrigin(btVector3(0, 0, -0.25 * h));
+      ci.m_restitution = std::sqrt(s.restitution);  // Bullet multiplies the pair's restitutions
+      ci.m_friction = std::sqrt(s.friction);
+      anvil = std::make_unique<btRigidBody>(ci);
+      anvil->setUserIndex(-1);
+      anvil->setContactProcessingThreshold(0);
+      if (am > 0) anvil->setActivationState(DISABLE_DEACTIVATION);
+      world.addRigidBody(anvil.get());
+    }
+  }
+
+  ~Impl() {
+    for (auto& b : bodies) world.removeRigidBody(b->rb.get());
+    if (anvil) world.removeRigidBody(anvil.get());
+  }
+
+  // Creates a body from an exact cell given in some frame F, with F -> world = (R, t).
+  Body& create(const ConvexPolyhedron& cell_in_F, const Mat3& R, const Vec3& tr, double density) {
+    const MassProperties mp = mass_properties(cell_in_F);
+    if (!(mp.volume > 0)) throw InputError("body with non-positive volume");
+    const PrincipalFrame pf = principal_frame(mp.inertia_per_density);
+    auto b = std::make_unique<Body>();
+    b->id = next_id++;
+    b->mass = density * mp.volume;
+    b->inertia_diag = density * pf.moments;
+    // Cell in the principal frame.
+    b->cell = cell_in_F;
+    for (Vec3& v : b->cell.vertices) v = pf.axes.transpose() * (v - mp.centroid);
+    b->size = sieve_size(b->cell);
+    const ConvexPolyhedron hull = simplify_hull(b->cell, s.max_hull_vertices);
+    b->shape = std::make_unique<btConvexHullShape>();
+    for (const Vec3& v : hull.vertices) b->shape->addPoint(vec_bt(v * units::kLength), false);
+    b->shape->recalcLocalAabb();
+    b->shape->setMargin(units::length_to_sim(s.margin_fraction * b->size));
+    b->shape->initializePolyhedralFeatures();
+    const Vec3 I = units::inertia_to_sim(1.0) * b->inertia_diag;
+    btRigidBody::btRigidBodyConstructionInfo ci(b->mass, nullptr, b->shape.get(), vec_bt(I));
+    btTransform tf;
+    tf.setBasis(mat_bt(R * pf.axes));
+    tf.setOrigin(vec_bt(units::kLength * (R * mp.centroid + tr)));
+    ci.m_startWorldTransform = tf;
+    ci.m_restitution = std::sqrt(s.restitution);
+    ci.m_friction = std::sqrt(s.friction);
+    b->rb = std::make_unique<btRigidBody>(ci);
+    b->rb->setUserIndex(b->id);
+    b->rb->setContactProcessingThreshold(0);
+    b->rb->setSleepingThresholds(0, 0);  // sleeping is decided here (rest_time), not by Bullet's timer
+    b->rb->setCcdMotionThreshold(units::length_to_sim(0.25 * b->size));
+    b->rb->setCcdSweptSphereRadius(units::length_to_sim(0.2 * b->size));
+    world.addRigidBody(b->rb.get());
+    bodies.push_back(std::move(b));
+    return *bodies.back();
+  }
+
+  Body* find(int id) {
+    for (auto& b : bodies)
+      if (b->id == id) return b.get();
+    return nullptr;
+  }
+
+  Vec3 centroid(const Body& b) const { return from_bt(b.rb->getCenterOfMassPosition()) / units::kLength; }
+
+  // Inverse effective mass along n at world point p for body b (SI: 1/kg), from pre-step state.
+  double inv_mass_along(const Body& b, const Vec3& p, const Vec3& n) const {
+    const Mat3 R = from_bt(b.rb->getWorldTransform().getBasis());
+    const Vec3 r = p - centroid(b);
+    const Vec3 rn = R.transpose() * r.cross(n);  // in the principal frame
+    return 1.0 / b.mass + rn.cwiseProduct(rn).cwiseQuotient(b.inertia_diag).sum();
+  }
+
+  // Velocity of body b at world point p before the step (SI).
+  Vec3 pre_velocity_at(const Body& b, const Vec3& p) const {
+    return from_bt(b.v_pre) / units::kVelocity + from_bt(b.w_pre).cross(p - centroid(b));
+  }
+
+  double kinetic_energy(const Body& b) const {  // J
+    const Vec3 v = from_bt(b.rb->getLinearVelocity()) / units::kVelocity;
+    const Mat3 R = from_bt(b.rb->getWorldTransform().getBasis());
+    const Vec3 w = R.transpose() * from_bt(b.rb->getAngularVelocity());
+    return 0.5 * b.mass * v.squaredNorm() + 0.5 * w.cwiseProduct(w).dot(b.inertia_diag);
+  }
+
+  double mechanical_energy() const {
+    double e = 0;
+    for (const auto& b : bodies) e += kinetic_energy(*b) + b->mass * s.gravity * centroid(*b).z();
+    return e;
+  }
+
+  double body_mass() const {
+    double m = 0;
+    for (const auto& b : bodies) m += b->mass;
+    return m;
+  }
+
+  void check_ledger() {
+    if (initial_mass > 0) {
+      max_mass_error = std::max(max_mass_error, std::abs(body_mass() + fines_mass - initial_mass) / initial_mass);
+    }
+  }
+
+  double damage_of(const Body& b) const { return b.E0 > 0 ? 1.0 - b.En / b.E0 : 0.0; }
+
+  // Replaces body `b` by its fragments. `p` the contact point and `n` the normal pushing b
+  // away from the other body (world, SI); `vn` the approach speed, `inv_m` of the pair.
+  void break_body(Body& b, const Vec3& p, const Vec3& n, double vn, double inv_m_pair, double t10) {
+    const auto t_frag0 = Clock::now();
+    const Mat3 R = from_bt(b.rb->getWorldTransform().getBasis());
+    const Vec3 c = centroid(b);
+    // Velocity field given to the fragments.
+    Vec3 v = from_bt(b.v_pre) / units::kVelocity;
+    Vec3 w = from_bt(b.w_pre);
+    if (s.spawn_velocity == SpawnVelocity::PostLoading) {
+      // Plastic impulse J n at p removes the normal approach: J = vn / (1/m_eff).
+      const double J = vn / inv_m_pair;
+      v += J * n / b.mass;
+      const Vec3 rn_body = R.transpose() * (p - c).cross(J * n);
+      w += R * rn_body.cwiseQuotient(b.inertia_diag);
+    }
+    const Vec3 w_body = R.transpose() * w;
+    const double ke_parent = 0.5 * b.mass * v.squaredNorm() + 0.5 * w_body.cwiseProduct(w_body).dot(b.inertia_diag);
+
+    fragmenter::FragmentRequest req{b.cell, mat.density,
+                                    model::progeny_distribution(mat, b.size_class, t10, s.progeny_model),
+                                    R.transpose() * (p - c), splitmix(seed ^ (0x5bd1e995ULL * (b.id + 1)))};
+    fragmenter::FragmenterSettings fs;
+    fs.d_min = s.d_min;
+    fs.impact_refinement = s.impact_refinement;
+    const fragmenter::FragmentResult fr = fragmenter::fragment(req, fs);
+    timing.fragmenter += seconds_since(t_frag0);
+
+    const int parent_id = b.id, origin = b.origin, gen = b.generation;
+    const double parent_E_ratio = b.E0 > 0 ? b.En / b.E0 : 1.0;
+    world.removeRigidBody(b.rb.get());
+    const auto it = std::find_if(bodies.begin(), bodies.end(), [&](const auto& x) { return x.get() == &b; });
+    std::unique_ptr<Body> dead = std::move(*it);
+    bodies.erase(it);
+
+    double ke_frag = 0;
+    for (const fragmenter::Fragment& f : fr.fragments) {
+      Body& nb = create(f.cell, R, c, mat.density);
+      nb.parent = parent_id;
+      nb.origin = origin;
+      nb.generation = gen + 1;
+      nb.size_class = nb.size;
+      nb.E0 = model::sample_fracture_energy(mat, nb.size_class, rng);
+      if (s.inherit_damage) nb.E0 *= parent_E_ratio;
+      nb.En = nb.E0;
+      const Vec3 cf = centroid(nb);
+      const Vec3 vf = v + w.cross(cf - c);
+      nb.rb->setLinearVelocity(vec_bt(vf * units::kVelocity));
+      nb.rb->setAngularVelocity(vec_bt(w));
+      nb.v_pre = nb.rb->getLinearVelocity();
+      nb.w_pre = nb.rb->getAngularVelocity();
+      ke_frag += kinetic_energy(nb);
+    }
+    FinesRecord rec;
+    rec.origin = origin;
+    rec.sizes = fr.fines.sizes;
+    rec.masses = fr.fines.masses;
+    fines.push_back(std::move(rec));
+    fines_mass += fr.fines.mass;
+    // Fines leave with the rest of the parent's kinetic energy (rigid field: shares add up).
+    const double ke_fines = ke_parent - ke_frag;
+    if (ke_fines < -1e-12 * ke_parent) replacement_created += -ke_fines;
+    fines_energy += std::max(0.0, ke_fines) + fr.fines.mass * s.gravity * c.z();
+    ++broken;
+  }
+
+  struct Touch {
+    int a, b;  // a < b; -1 = anvil (always b)
+    Vec3 p = Vec3::Zero(), n = Vec3::Zero();    // sums of points and normals; n pushes a away from b
+    Vec3 pj = Vec3::Zero(), nj = Vec3::Zero();  // impulse-weighted sums
+    double j = 0.0;                             // total normal impulse (sim units)
+    int count = 0;
+  };
+
+  void process_contacts() {
+    std::map<std::pair<int, int>, Touch> now;
+    touching.assign(static_cast<size_t>(next_id), 0);
+    const int nm = dispatcher.getNumManifolds();
+    for (int i = 0; i < nm; ++i) {
+      btPersistentManifold* m = dispatcher.getManifoldByIndexInternal(i);
+      const int ia = m->getBody0()->getUserIndex(), ib = m->getBody1()->getUserIndex();
+      const double thr = m->getContactProcessingThreshold();
+      for (int k = 0; k < m->getNumContacts(); ++k) {
+        const btManifoldPoint& pt = m->getContactPoint(k);
+        if (pt.getDistance() > thr) continue;  // only points the solver used
+        // m_normalWorldOnB points from body1 (B) to body0 (A).
+        int a = ia, b = ib;
+        Vec3 n = from_bt(pt.m_normalWorldOnB);
+        if (a == -1 || (b != -1 && b < a)) {
+          std::swap(a, b);
+          n = -n;
+        }
+        const Vec3 p = 0.5 * (from_bt(pt.getPositionWorldOnA()) + from_bt(pt.getPositionWorldOnB())) / units::kLength;
+        Touch& t = now[{a, b}];
+        t.a = a;
+        t.b = b;
+        // The impulse-weighted centre of the patch is the point of the equivalent single
+        // impact (it reproduces the solver's momentum and angular momentum change).
+        const double j = pt.getAppliedImpulse();
+        t.p += p;
+        t.n += n;
+        t.pj += j * p;
+        t.nj += j * n;
+        t.j += j;
+        ++t.count;
+      }
+    }
+    for (auto& [key, tc] : now) {
+      if (tc.a >= 0) touching[static_cast<size_t>(tc.a)] = 1;
+      if (tc.b >= 0) touching[static_cast<size_t>(tc.b)] = 1;
+    }
+    // New loadings: pairs touching now that were not touching at the previous step.
+    std::vector<std::pair<int, int>> broken_ids;
+    for (auto& [key, tc] : now) {
+      if (in_contact.count(key)) continue;
+      Body* A = find(tc.a);
+      Body* B = tc.b >= 0 ? find(tc.b) : nullptr;
+      if (!A || (tc.b >= 0 && !B)) continue;  // a body of this pair already broke this step
+      const Vec3 p = tc.j > 0 ? Vec3(tc.pj / tc.j) : Vec3(tc.p / tc.count);
+      const Vec3 n = tc.j > 0 ? tc.nj.normalized() : tc.n.normalized();
+      Vec3 vrel = pre_velocity_at(*A, p);
+      if (B) vrel -= pre_velocity_at(*B, p);
+      const double vn = -vrel.dot(n);
+      if (!(vn > 0)) continue;
+      const double inv_m = inv_mass_along(*A, p, n) + (B ? inv_mass_along(*B, p, n) : 0.0);
+      const double E = 0.5 * vn * vn / inv_m;  // J
+      const double kp = stiffness(mat.youngs_modulus, mat.poisson_ratio);
+      const double k_other = B ? kp : stiffness(s.anvil_youngs_modulus, s.anvil_poisson_ratio);
+      const double share_a = std::isinf(k_other) ? 1.0 : k_other / (kp + k_other);
+      ContactEvent ev;
+      ev.time = t;
+      ev.body_a = A->id;
+      ev.body_b = B ? B->id : -1;
+      ev.approach_speed = vn;
+      ev.energy = E;
+      ev.specific_energy_a = share_a * E / A->mass;
+      ev.specific_energy_b = B ? (1.0 - share_a) * E / B->mass : 0.0;
+      if (std::max(ev.specific_energy_a, ev.specific_energy_b) < s.min_specific_energy) continue;
+      auto apply = [&](Body& body, double e, double& before, double& after, bool& broke, double& t10) {
+        before = damage_of(body);
+        if (e < s.min_specific_energy) {
+          after = before;
+          return;
+        }
+        body.absorbed += e;
+        const bool may_break = s.rebreak || body.generation == 0;
+        const model::ImpactOutcome out = model::apply_impact(mat.gamma, body.En, e);
+        if (out.broke && may_break) {
+          broke = true;
+          after = 1.0;
+          t10 = model::t10(mat, body.size_class, e, s.e50b_reading);
+        } else if (!out.broke) {
+          body.En = out.threshold;
+          after = damage_of(body);
+        } else {
+          after = before;
+        }
+      };
+      apply(*A, ev.specific_energy_a, ev.damage_before_a, ev.damage_after_a, ev.broke_a, ev.t10_a);
+      if (B) apply(*B, ev.specific_energy_b, ev.damage_before_b, ev.damage_after_b, ev.broke_b, ev.t10_b);
+      events.push_back(ev);
+      if (ev.broke_a) break_body(*A, p, n, vn, inv_m, ev.t10_a);
+      if (ev.broke_b) break_body(*B, p, -n, vn, inv_m, ev.t10_b);
+    }
+    in_contact.clear();
+    for (auto& [key, tc] : now) in_contact[key] = true;
+  }
+
+  double choose_dt(double max_dt) const {
+    double vmax = 0, smin = INFINITY;
+    for (const auto& b : bodies) {
+      smin = std::min(smin, b->size);
+      if (b->rb->isActive()) {
+        const Vec3 v = from_bt(b->rb->getLinearVelocity()) / units::kVelocity;
+        const Vec3 w = from_bt(b->rb->getAngularVelocity());
+        vmax = std::max(vmax, v.norm() + 0.5 * b->size * w.norm());
+      }
+    }
+    double dt = std::min(max_dt, s.max_time_step);
+    if (vmax > 0 && std::isfinite(smin)) dt = std::min(dt, s.max_motion_fraction * smin / vmax);
+    return dt;
+  }
+
+  void update_rest(double dt) {
+    for (auto& b : bodies) {
+      if (!b->rb->isActive()) continue;
+      const double v = b->rb->getLinearVelocity().length() / units::kVelocity;
+      const double w = b->rb->getAngularVelocity().length();
+      const bool touches = static_cast<size_t>(b->id) < touching.size() && touching[static_cast<size_t>(b->id)];
+      if (touches && v < s.rest_linear_speed && w < s.rest_angular_speed) {
+        b->rest_time += dt;
+        if (b->rest_time >= s.rest_time) {
+          b->rb->setLinearVelocity(btVector3(0, 0, 0));
+          b->rb->setAngularVelocity(btVector3(0, 0, 0));
+          b->rb->setActivationState(ISLAND_SLEEPING);
+        }
+      } else {
+        b->rest_time = 0;
+      }
+    }
+  }
+
+  double step(double max_dt) {
+    const double dt = choose_dt(max_dt);
+    if (dt < s.min_time_step) {
+      std::ostringstream m;
+      m << "time step " << dt << " s fell below min_time_step at t = " << t << " s";
+      throw std::runtime_error(m.str());
+    }
+    for (auto& b : bodies) {
+      b->v_pre = b->rb->getLinearVelocity();
+      b->w_pre = b->rb->getAngularVelocity();
+    }
+    const auto t0 = Clock::now();
+    world.stepSimulation(dt, 0);  // one internal step of exactly dt
+    timing.bullet += seconds_since(t0);
+    t += dt;
+    ++nsteps;
+    const auto t1 = Clock::now();
+    const double frag_before = timing.fragmenter;
+    process_contacts();
+    for (const auto& b : bodies) {
+      const btTransform& tf = b->rb->getWorldTransform();
+      if (!std::isfinite(tf.getOrigin().length2()) || !std::isfinite(b->rb->getLinearVelocity().length2()) ||
+          !std::isfinite(b->rb->getAngularVelocity().length2())) {
+        std::ostringstream m;
+        m << "the state of body " << b->id << " became NaN at t = " << t << " s";
+        throw std::runtime_error(m.str());
+      }
+    }
+    check_ledger();
+    const double e = mechanical_energy() + fines_energy;
+    if (std::isfinite(last_energy) && e > last_energy) energy_created += e - last_energy;
+    last_energy = e;
+    update_rest(dt);
+    timing.breakage += seconds_since(t1) - (timing.fragmenter - frag_before);
+    return dt;
+  }
+};
+
+Lane::Lane(const model::Material& material, const SimSettings& settings, std::uint64_t seed, bool with_anvil,
+           double anvil_half_size, double anvil_mass)
+    : impl_(std::make_unique<Impl>(material, settings, seed, with_anvil, anvil_half_size, anvil_mass)) {}
+Lane::~Lane() = default;
+
+int Lane::add(const InitialBody& ib) {
+  if (auto why = check_convex_polyhedron(ib.shape, 1e-6); !why.empty()) throw InputError("particle shape: " + why);
+  Impl::Body& b = impl_->create(ib.shape, Mat3::Identity(), Vec3::Zero(), impl_->mat.density);
+  b.origin = b.id;
+  b.size_class = ib.size > 0 ? ib.size : b.size;
+  b.E0 = ib.fracture_energy >= 0 ? ib.fracture_energy
+                                 : model::sample_fracture_energy(impl_->mat, b.size_class, impl_->rng);
+  b.En = b.E0;
+  b.rb->setLinearVelocity(vec_bt(ib.velocity * units::kVelocity));
+  b.rb->setAngularVelocity(vec_bt(ib.angular_velocity));
+  impl_->initial_mass += b.mass;
+  impl_->last_energy = NAN;
+  return b.id;
+}
+
+double Lane::step(double max_dt) { return impl_->step(max_dt); }
+double Lane::time() const { return impl_->t; }
+std::uint64_t Lane::steps() const { return impl_->nsteps; }
+const std::vector<ContactEvent>& Lane::events() const { return impl_->events; }
+const std::vector<FinesRecord>& Lane::fines() const { return impl_->fines; }
+double Lane::fines_mass() const { return impl_->fines_mass; }
+double Lane::body_mass() const { return impl_->body_mass(); }
+double Lane::initial_mass() const { return impl_->initial_mass; }
+double Lane::max_mass_error() const { return impl_->max_mass_error; }
+double Lane::mechanical_energy() const { return impl_->mechanical_energy(); }
+double Lane::energy_created() const { return impl_->energy_created; }
+double Lane::replacement_energy_created() const { return impl_->replacement_created; }
+int Lane::broken_count() const { return impl_->broken; }
+const LaneTiming& Lane::timing() const { return impl_->timing; }
+
+int Lane::bodies_in_contact() const {
+  int n = 0;
+  for (int v : impl_->touching) n += v;
+  return n;
+}
+
+bool Lane::all_asleep() const {
+  for (const auto& b : impl_->bodies)
+    if (b->rb->isActive()) return false;
+  return true;
+}
+
+bool Lane::all_separated() const {
+  if (bodies_in_contact() > 0) return false;
+  for (const auto& b : impl_->bodies) {
+    if (b->rb->isActive() && b->rb->getLinearVelocity().z() < 0) return false;
+  }
+  return true;
+}
+
+std::vector<BodyView> Lane::bodies() const {
+  std::vector<BodyView> out;
+  for (const auto& b : impl_->bodies) {
+    BodyView v;
+    v.id = b->id;
+    v.parent = b->parent;
+    v.origin = b->origin;
+    v.generation = b->generation;
+    v.size = b->size;
+    v.mass = b->mass;
+    v.absorbed_specific_energy = b->absorbed;
+    v.fracture_energy = b->En;
+    v.initial_fracture_energy = b->E0;
+    v.asleep = !b->rb->isActive();
+    v.position = impl_->centroid(*b);
+    v.rotation = from_bt(b->rb->getWorldTransform().getBasis());
+    v.velocity = from_bt(b->rb->getLinearVelocity()) / units::kVelocity;
+    v.angular_velocity = from_bt(b->rb->getAngularVelocity());
+    v.local_shape = b->cell;
+    out.push_back(std::move(v));
+  }
+  return out;
+}
+
+std::uint64_t Lane::state_hash() const {
+  Hasher h;
+  for (const auto& b : impl_->bodies) {
+    h.add(static_cast<std::int64_t>(b->id));
+    const btTransform& tf = b->rb->getWorldTransform();
+    for (int i = 0; i < 3; ++i) {
+      h.add(tf.getOrigin()[i]);
+      h.add(b->rb->getLinearVelocity()[i]);
+      h.add(b->rb->getAngularVelocity()[i]);
+      for (int j = 0; j < 3; ++j) h.add(tf.getBasis()[i][j]);
+    }
+    h.add(b->En);
+    h.add(b->mass);
+  }
+  h.add(impl_->fines_mass);
+  for (const ContactEvent& e : impl_->events) {
+    h.add(e.time);
+    h.add(e.specific_energy_a);
+    h.add(static_cast<std::int64_t>(e.body_a * 2 + e.broke_a));
+  }
+  return h.h;
+}
+
+}  // namespace breaksim::sim

@@ -1,0 +1,81 @@
+#pragma once
+/// \file Settings of the simulation: every field has its unit (SI) and default.
+#include <cstdint>
+
+#include "model/tavares.hpp"
+
+namespace breaksim::sim {
+
+/// What the fragments of a broken particle inherit.
+enum class SpawnVelocity {
+  /// The parent's rigid velocity field at the end of the loading phase of the breaking contact:
+  /// the normal approach at the contact point is removed (the loading work, 1/2 m_eff v_n^2,
+  /// is the energy of the breakage event). Default.
+  PostLoading,
+  /// The parent's rigid velocity field just before the event: fragments then hit the anvil
+  /// themselves and may re-break (as in replacement schemes that spawn mid-flight).
+  PreImpact,
+};
+
+/// One settings struct for the Bullet world and the breakage layer.
+struct SimSettings {
+  // --- time stepping
+  /// Largest time step (unit: s).
+  double max_time_step = 2e-6;
+  /// Smallest time step; a step needing less ends the run with an error (unit: s).
+  double min_time_step = 1e-9;
+  /// The step adapts so no body moves more than this fraction of the smallest body's size
+  /// in one step (dimensionless).
+  double max_motion_fraction = 0.01;
+  /// Solver iterations per step (dimensionless). Fewer than about 100 leave a face-on
+  /// impact of a cube asymmetric (spurious spin: 50 rad/s at 10 iterations).
+  int solver_iterations = 100;
+  // --- contact
+  /// Coefficient of restitution for normal impacts, particle-anvil and particle-particle
+  /// (dimensionless, in [0, 1]).
+  double restitution = 0.5;
+  /// Coulomb friction coefficient (dimensionless).
+  double friction = 0.5;
+  /// Collision margin as a fraction of each body's sieve size (dimensionless).
+  double margin_fraction = 0.005;
+  /// Below this normal approach speed restitution is not applied (unit: m/s).
+  double restitution_velocity_threshold = 1e-3;
+  /// Maximum vertices of a fragment's collision hull; mass properties always come from the
+  /// exact cell; 0 = no cap (dimensionless).
+  int max_hull_vertices = 48;
+  // --- rest and sleeping
+  /// A body slower than this (linear, unit: m/s) ...
+  double rest_linear_speed = 2e-3;
+  /// ... and turning slower than this (unit: rad/s) ...
+  double rest_angular_speed = 2.0;
+  /// ... for this long is put to sleep (unit: s).
+  double rest_time = 5e-5;
+  // --- breakage layer
+  /// Contact events whose specific energy is below this are ignored (no damage, no log entry)
+  /// (unit: J/kg). In mills this cut-off changes results: many weak events add damage.
+  double min_specific_energy = 0.1;
+  /// Minimum fragment size kept as a body; smaller progeny goes to the fines ledger (unit: m).
+  double d_min = 0.25e-3;
+  /// E50b reading for t10 (eq. 7).
+  model::E50bReading e50b_reading = model::E50bReading::Exact;
+  /// Progeny size distribution model.
+  model::ProgenyModel progeny_model = model::ProgenyModel::IncompleteBeta;
+  /// Fragments keep the parent's accumulated damage (their fracture energy is scaled by
+  /// E_n/E_0 of the parent) instead of starting undamaged.
+  bool inherit_damage = false;
+  /// Velocity field given to fragments.
+  SpawnVelocity spawn_velocity = SpawnVelocity::PostLoading;
+  /// Refinement of fragment sizes toward the contact point (passed to the fragmenter).
+  double impact_refinement = 1.0;
+  /// Fragments may break again on later contacts.
+  bool rebreak = true;
+  // --- anvil
+  /// Young's modulus of the anvil; 0 = rigid (unit: Pa).
+  double anvil_youngs_modulus = 0.0;
+  /// Poisson's ratio of the anvil (dimensionless).
+  double anvil_poisson_ratio = 0.3;
+  /// Gravity along -z (unit: m/s^2).
+  double gravity = 9.81;
+};
+
+}  // namespace breaksim::sim

@@ -1,0 +1,112 @@
+// The simulation against closed forms: free fall, v^2/2 at a face-on impact, restitution,
+// v^2/8 head-on, m_eff for an off-centre hit.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "model/material.hpp"
+#include "sim/drop.hpp"
+#include "sim/lane.hpp"
+
+namespace breaksim::sim {
+namespace {
+
+model::Material copper() {
+  model::Material m;
+  m.name = "copper_ore";
+  m.gamma = 5; m.sigma2 = 0.638; m.A = 67.71; m.b_prime = 0.0294; m.E_inf = 213.5; m.d0 = 8.073e-3;
+  m.phi = 1.219; m.emax_ratio = 4;
+  m.alpha = {0.51, 1.07, 1.01, 1.08, 1.01, 1.03, 1.03};
+  m.beta = {11.95, 13.87, 8.09, 3.03, 0.53, 0.36, 0.30};
+  m.density = 2930; m.youngs_modulus = 5.22e10; m.poisson_ratio = 0.25;
+  return m;
+}
+
+const double kA = 5e-3;  // cube edge (m)
+
+InitialBody cube_at(const Vec3& centre, const Vec3& v, double unbreakable = 1e9) {
+  InitialBody b;
+  b.shape = transformed(make_box(Vec3::Constant(kA / 2)), Mat3::Identity(), centre);
+  b.velocity = v;
+  b.fracture_energy = unbreakable;
+  return b;
+}
+
+TEST(ClosedForms, FreeFall) {
+  SimSettings s;
+  Lane lane(copper(), s, 1, /*with_anvil=*/false);
+  lane.add(cube_at(Vec3(0, 0, 0.1), Vec3(0, 0, 0)));
+  double t = 0;
+  while (t < 0.01 - 1e-15) t += lane.step(0.01 - t);
+  const double z = lane.bodies()[0].position.z();
+  // Semi-implicit Euler: z = z0 - g t^2/2 - g t dt/2 with a fixed dt = max_time_step.
+  const double exact = 0.1 - 0.5 * 9.81 * t * t;
+  EXPECT_NEAR(z, exact, 9.81 * t * s.max_time_step);
+  EXPECT_NEAR(lane.bodies()[0].velocity.z(), -9.81 * t, 1e-9);
+}
+
+TEST(ClosedForms, FaceOnDropAbsorbsHalfVSquared) {
+  for (double v : {1.0, 10.0, 29.84}) {
+    SimSettings s;
+    Lane lane(copper(), s, 1);
+    lane.add(cube_at(Vec3(0, 0, kA / 2 + 1e-5), Vec3(0, 0, -v)));
+    while (lane.events().empty() && lane.time() < 1e-3) lane.step(1.0);
+    ASSERT_FALSE(lane.events().empty());
+    const ContactEvent& e = lane.events().front();
+    // The approach speed includes g over the 10 um gap: v^2 + 2 g h.
+    const double vi2 = v * v + 2 * 9.81 * 1e-5;
+    EXPECT_NEAR(e.specific_energy_a, vi2 / 2, 1e-6 * vi2) << "v = " << v;
+    EXPECT_EQ(e.body_b, -1);
+  }
+}
+
+TEST(ClosedForms, RestitutionGivesKineticEnergyRatioESquared) {
+  for (double e : {0.3, 0.5, 0.8}) {
+    SimSettings s;
+    s.restitution = e;
+    s.gravity = 0;  // isolate the collision
+    Lane lane(copper(), s, 1);
+    const double v = 5.0;
+    lane.add(cube_at(Vec3(0, 0, kA / 2 + 1e-5), Vec3(0, 0, -v)));
+    const double ke0 = lane.mechanical_energy();
+    while ((lane.events().empty() || lane.bodies_in_contact() > 0) && lane.time() < 2e-3) lane.step(1.0);
+    for (int k = 0; k < 20; ++k) lane.step(1.0);
+    const double ratio = lane.mechanical_energy() / ke0;
+    EXPECT_NEAR(ratio, e * e, 0.01 * e * e) << "e = " << e;
+  }
+}
+
+TEST(ClosedForms, EqualParticlesHeadOnGetVSquaredOverEight) {
+  SimSettings s;
+  s.gravity = 0;
+  Lane lane(copper(), s, 1, /*with_anvil=*/false);
+  const double v = 10.0;  // relative approach speed
+  lane.add(cube_at(Vec3(0, 0, 0), Vec3(0, 0, 0)));
+  lane.add(cube_at(Vec3(0, 0, kA + 1e-5), Vec3(0, 0, -v)));
+  while (lane.events().empty() && lane.time() < 1e-3) lane.step(1.0);
+  ASSERT_EQ(lane.events().size(), 1u);
+  const ContactEvent& ev = lane.events().front();
+  EXPECT_NEAR(ev.specific_energy_a, v * v / 8, 1e-6 * v * v);
+  EXPECT_NEAR(ev.specific_energy_b, v * v / 8, 1e-6 * v * v);
+}
+
+TEST(ClosedForms, RestingContactIsNotANewEventEveryStep) {
+  SimSettings s;
+  s.min_specific_energy = 0;  // record even the weakest loadings
+  Lane lane(copper(), s, 1);
+  lane.add(cube_at(Vec3(0, 0, kA / 2 + 1e-6), Vec3(0, 0, -0.02)));
+  while (lane.time() < 10e-3) lane.step(1.0);
+  // The landing and its bounces (0.02 m/s halving each time down to the 1 mm/s restitution
+  // threshold), not one event per step of resting contact.
+  EXPECT_LE(lane.events().size(), 8u);
+  EXPECT_GE(lane.events().size(), 1u);
+  for (size_t k = 1; k < lane.events().size(); ++k) {
+    EXPECT_LT(lane.events()[k].approach_speed, 0.75 * lane.events()[k - 1].approach_speed);
+  }
+  EXPECT_GT(lane.steps(), 4000u);
+  EXPECT_TRUE(lane.all_asleep());
+  EXPECT_NEAR(lane.bodies()[0].position.z(), kA / 2, 2e-3 * kA);
+}
+
+}  // namespace
+}  // namespace breaksim::sim
