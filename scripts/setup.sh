@@ -9,6 +9,7 @@ packages=(
   libbullet-dev voro++-dev libeigen3-dev libassimp-dev libosmesa6-dev libgl-dev
   libgtest-dev libbenchmark-dev libpng-dev libboost-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libplplot-dev
+  plplot-driver-cairo fonts-dejavu-core
 )
 
 missing=()
