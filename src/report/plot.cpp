@@ -31,7 +31,8 @@ constexpr std::array<std::array<PLINT, 3>, kPaletteSize> kPalette = {{
     {31, 119, 180}, {255, 127, 14}, {44, 160, 44}, {214, 39, 40}, {148, 103, 189},
     {140, 86, 75}, {227, 119, 194}, {127, 127, 127}, {188, 189, 34}, {23, 190, 207},
 }};
-// Marker: a filled circle (Hershey glyph, drawn as Unicode by the cairo driver).
+// Marker: an open circle (Hershey glyph, drawn as Unicode by the cairo driver); error bars
+// stay visible through it.
 constexpr const char* kMarker = "#(840)";
 
 std::mutex& plplot_mutex() {
@@ -115,9 +116,13 @@ std::pair<double, double> axis_limits(const std::optional<AxisRange>& r, bool lo
     return {r->min, r->max};
   }
   if (log_axis) {
-    double a = std::floor(std::log10(lo) + 1e-9), b = std::ceil(std::log10(hi) - 1e-9);
-    if (b <= a) b = a + 1.0;
-    return {a, b};
+    // Padded by 5 % of the span in decades; widened to whole decades if no decade would be
+    // inside (PLplot labels a log axis at decades only).
+    const double a = std::log10(lo), b = std::log10(hi);
+    const double pad = b > a ? 0.05 * (b - a) : 0.1;
+    double a1 = a - pad, b1 = b + pad;
+    if (std::floor(b1) < std::ceil(a1)) a1 = std::floor(a1), b1 = std::ceil(b1);
+    return {a1, b1};
   }
   if (hi <= lo) {
     const double d = std::max(std::abs(lo) * 0.1, 1.0);
@@ -306,9 +311,9 @@ private:
 void render(const std::vector<Chart>& charts, int rows, int cols, const std::string& path, int width_px,
             int height_px) {
   if (path.empty()) throw InputError("plot: empty output path");
-  if (width_px < 16 || height_px < 16 || width_px > 20000 || height_px > 20000) {
+  if (width_px < 16 || height_px < 16 || width_px > 8192 || height_px > 8192) {
     throw InputError(path + ": image size " + std::to_string(width_px) + "x" + std::to_string(height_px) +
-                     " px is outside 16..20000 px");
+                     " px is outside 16..8192 px");
   }
   if (rows < 1 || cols < 1) throw InputError(path + ": a grid needs at least one row and one column");
   if (charts.empty()) throw InputError(path + ": no chart to draw");

@@ -55,8 +55,8 @@ struct Chart {
   std::string title, x_label, y_label;
   bool log_x = false;  ///< logarithmic x axis (decades)
   bool log_y = false;  ///< logarithmic y axis (decades)
-  /// Axis ranges; unset: from the data (with error bars), padded by 5 % on a linear axis,
-  /// widened to whole decades on a log axis.
+  /// Axis ranges; unset: from the data (with error bars), padded by 5 % of the span (in decades
+  /// on a log axis, widened to whole decades when no decade would be inside).
   std::optional<AxisRange> x_range, y_range;
   std::vector<Series> series;  ///< at least one, each with at least one point
   LegendPosition legend = LegendPosition::TopRight;  ///< ignored if no series has a label
@@ -66,7 +66,7 @@ struct Chart {
 /// file) through a temporary file in the same folder and a rename.
 /// Throws InputError (and leaves no file) if the chart is invalid (no series, an empty series,
 /// x/y or error-bar length mismatch, NaN or infinity, a non-positive value on a log axis, an
-/// empty or inverted axis range), the size is outside 16..20000 px, the folder of `path` does
+/// empty or inverted axis range), the size is outside 16..8192 px, the folder of `path` does
 /// not exist or is not writable, or the PLplot "pngcairo" driver is not installed.
 void write_png(const Chart& chart, const std::string& path, int width_px = 1000, int height_px = 700);
 
