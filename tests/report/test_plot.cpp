@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -334,6 +335,27 @@ TEST_F(PlotTest, CallsFromSeveralThreadsAreSerialised) {
   for (auto& th : threads) th.join();
   for (int t = 0; t < 3; ++t) EXPECT_EQ(read_png(file("t" + std::to_string(t) + ".png")).height, 300u);
   EXPECT_EQ(entries(), 3u);
+}
+
+// Without the pngcairo driver (simulated by pointing PLplot at an empty driver folder, in a
+// freshly executed child process) write_png throws InputError naming the Debian package.
+TEST_F(PlotTest, MissingDriverIsReported) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const std::string out = file("p.png");
+  EXPECT_EXIT(
+      {
+        ::setenv("PLPLOT_DRV_DIR", (dir_ / "no_drivers").c_str(), 1);
+        int code = 2;  // 2: no exception
+        try {
+          write_png(probability_chart(), out);
+        } catch (const InputError& e) {
+          const std::string m = e.what();
+          code = m.find("plplot-driver-cairo") != std::string::npos && !fs::exists(out) ? 0 : 1;
+        }
+        fs::remove_all(dir_);  // the child's own folder: TearDown does not run after _Exit
+        std::_Exit(code);
+      },
+      ::testing::ExitedWithCode(0), "");
 }
 
 TEST(ParetoFront, HandMadeSet) {
