@@ -13,6 +13,7 @@
 #include <limits>
 #include <mutex>
 #include <numeric>
+#include <sstream>
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -61,7 +62,9 @@ void check_values(const std::vector<double>& v, bool log_axis, const std::string
       throw InputError(where + ": " + what + "[" + std::to_string(i) + "] is not a finite number");
     }
     if (log_axis && !(v[i] > 0.0)) {
-      throw InputError(where + ": " + what + "[" + std::to_string(i) + "] = " + std::to_string(v[i]) +
+      std::ostringstream value;
+      value << v[i];
+      throw InputError(where + ": " + what + "[" + std::to_string(i) + "] = " + value.str() +
                        " is not positive, but the axis is logarithmic");
     }
   }
