@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/cli_common.hpp"
+#include "cli/cmd_drop.hpp"
 #include "cli/cmd_model.hpp"
 #include "core/error.hpp"
 
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   breaksim::cli::add_model_command(app, exit_code);
+  breaksim::cli::add_drop_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -20,6 +22,9 @@ int main(int argc, char** argv) {
   } catch (const breaksim::InputError& e) {
     std::cerr << "breaksim: " << e.what() << "\n";
     return breaksim::cli::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "breaksim: error: " << e.what() << "\n";
+    return 1;
   }
   return exit_code;
 }

@@ -25,6 +25,7 @@ std::vector<Suffix> suffixes(Dimension d) {
       return {{"Pa", 1.0}, {"kPa", 1e3}, {"MPa", 1e6}, {"GPa", 1e9}, {"N/m2", 1.0}, {"N/m^2", 1.0}};
     case Dimension::Time: return {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}};
     case Dimension::Velocity: return {{"m/s", 1.0}, {"mm/s", 1e-3}};
+    case Dimension::Acceleration: return {{"m/s2", 1.0}, {"m/s^2", 1.0}};
     case Dimension::Dimensionless: return {};
   }
   return {};

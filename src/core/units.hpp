@@ -16,6 +16,7 @@ enum class Dimension {
   Pressure,        ///< Pa; suffixes Pa, kPa, MPa, GPa, N/m2, N/m^2
   Time,            ///< s; suffixes s, ms, us
   Velocity,        ///< m/s; suffixes m/s, mm/s
+  Acceleration,    ///< m/s^2; suffixes m/s2, m/s^2
   Dimensionless,   ///< no suffix accepted
 };
 

@@ -85,9 +85,10 @@ DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<Con
       out.t10_target = e.t10_a;
     }
     if (out.first_impact_time >= 0) {
+      if (spec.stop_after_first_impact) break;
       if (spec.after > 0) {
         if (lane.time() >= out.first_impact_time + spec.after * (1 - 1e-12)) break;
-      } else if (lane.all_asleep() || lane.all_separated()) {
+      } else if (lane.quiescent()) {
         break;
       }
     }

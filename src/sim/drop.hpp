@@ -30,6 +30,10 @@ struct DropSpec {
   /// Follow the bodies this long after the first impact (unit: s); 0 = until the measurement
   /// is complete (bodies asleep or separated from the anvil).
   double after = 0.0;
+  /// End each drop right after its first impact is decided (progeny collected as spawned)
+  /// instead of following the bodies until no further event can matter. Used by validation,
+  /// where only the first impact is measured.
+  bool stop_after_first_impact = false;
   /// Record body snapshots every this much simulated time (unit: s); 0 = none.
   double snapshot_interval = 0.0;
   SimSettings settings;

@@ -68,6 +68,11 @@ struct Lane::Impl {
     double E0 = 0.0, En = 0.0;         // fracture energies (J/kg)
     double absorbed = 0.0;             // J/kg
     double rest_time = 0.0;            // s spent below rest thresholds
+    // A body that separated from everything flies on in closed form, out of the Bullet world.
+    bool ballistic = false;
+    double t_free = 0.0;               // s
+    Vec3 x0 = Vec3::Zero(), v0 = Vec3::Zero(), w0 = Vec3::Zero();  // SI at t_free
+    Mat3 R0 = Mat3::Identity();
     std::unique_ptr<btConvexHullShape> shape;
     std::unique_ptr<btRigidBody> rb;
     // Velocities before the current step (sim units).
@@ -112,6 +117,8 @@ struct Lane::Impl {
     si.m_splitImpulsePenetrationThreshold = 0;  // engine-notes: restitution and spawning correct
     si.m_restitutionVelocityThreshold = units::velocity_to_sim(s.restitution_velocity_threshold);
     si.m_linearSlop = 0;
+    // Bullet's residual is the largest squared velocity change of a row in an iteration (sim units).
+    si.m_leastSquaresResidualThreshold = std::pow(units::velocity_to_sim(s.solver_tolerance), 2);
     if (with_anvil) {
       const double h = units::length_to_sim(half);
       // Top face at z = 0; thickness h/2.
@@ -135,7 +142,8 @@ struct Lane::Impl {
   }
 
   ~Impl() {
-    for (auto& b : bodies) world.removeRigidBody(b->rb.get());
+    for (auto& b : bodies)
+      if (!b->ballistic) world.removeRigidBody(b->rb.get());
     if (anvil) world.removeRigidBody(anvil.get());
   }
 
@@ -185,6 +193,62 @@ struct Lane::Impl {
 
   Vec3 centroid(const Body& b) const { return from_bt(b.rb->getCenterOfMassPosition()) / units::kLength; }
 
+  struct State {
+    Vec3 x, v, w;  // SI
+    Mat3 R;
+  };
+  // Current state of a body, SI; ballistic bodies in closed form (constant spin).
+  State state(const Body& b) const {
+    if (!b.ballistic) {
+      return {centroid(b), from_bt(b.rb->getLinearVelocity()) / units::kVelocity, from_bt(b.rb->getAngularVelocity()),
+              from_bt(b.rb->getWorldTransform().getBasis())};
+    }
+    const double dt = t - b.t_free;
+    const Vec3 g(0, 0, -s.gravity);
+    const double wn = b.w0.norm();
+    const Mat3 spin = wn > 0 ? Eigen::AngleAxisd(wn * dt, b.w0 / wn).toRotationMatrix() : Mat3::Identity();
+    return {b.x0 + b.v0 * dt + 0.5 * g * dt * dt, b.v0 + g * dt, b.w0, spin * b.R0};
+  }
+
+  bool touches(const Body& b) const {
+    return static_cast<size_t>(b.id) < touching.size() && touching[static_cast<size_t>(b.id)];
+  }
+
+  // Takes bodies that separated from everything out of the Bullet world: they fly on in closed
+  // form. Separated: no contact, no other body's box within 10 % of its size, and moving up
+  // or off the anvil.
+  void release_separated() {
+    for (auto& b : bodies) {
+      if (b->ballistic || !b->rb->isActive() || touches(*b)) continue;
+      const State st = state(*b);
+      const bool off_anvil = std::abs(st.x.x()) > L_anvil || std::abs(st.x.y()) > L_anvil || st.x.z() < 0;
+      if (!(st.v.z() > 0) && !off_anvil) continue;
+      btVector3 lo, hi;
+      b->rb->getAabb(lo, hi);
+      const double gap = units::length_to_sim(0.1 * b->size);
+      bool alone = true;
+      for (const auto& o : bodies) {
+        if (o.get() == b.get() || o->ballistic) continue;
+        btVector3 olo, ohi;
+        o->rb->getAabb(olo, ohi);
+        if (lo.x() - gap <= ohi.x() && olo.x() <= hi.x() + gap && lo.y() - gap <= ohi.y() && olo.y() <= hi.y() + gap &&
+            lo.z() - gap <= ohi.z() && olo.z() <= hi.z() + gap) {
+          alone = false;
+          break;
+        }
+      }
+      if (!alone) continue;
+      if (!off_anvil && st.x.z() - 0.5 * b->size < 0.1 * b->size) continue;  // still at the anvil
+      b->ballistic = true;
+      b->t_free = t;
+      b->x0 = st.x;
+      b->v0 = st.v;
+      b->w0 = st.w;
+      b->R0 = st.R;
+      world.removeRigidBody(b->rb.get());
+    }
+  }
+
   // Inverse effective mass along n at world point p for body b (SI: 1/kg), from pre-step state.
   double inv_mass_along(const Body& b, const Vec3& p, const Vec3& n) const {
     const Mat3 R = from_bt(b.rb->getWorldTransform().getBasis());
@@ -199,15 +263,14 @@ struct Lane::Impl {
   }
 
   double kinetic_energy(const Body& b) const {  // J
-    const Vec3 v = from_bt(b.rb->getLinearVelocity()) / units::kVelocity;
-    const Mat3 R = from_bt(b.rb->getWorldTransform().getBasis());
-    const Vec3 w = R.transpose() * from_bt(b.rb->getAngularVelocity());
-    return 0.5 * b.mass * v.squaredNorm() + 0.5 * w.cwiseProduct(w).dot(b.inertia_diag);
+    const State st = state(b);
+    const Vec3 w = st.R.transpose() * st.w;
+    return 0.5 * b.mass * st.v.squaredNorm() + 0.5 * w.cwiseProduct(w).dot(b.inertia_diag);
   }
 
   double mechanical_energy() const {
     double e = 0;
-    for (const auto& b : bodies) e += kinetic_energy(*b) + b->mass * s.gravity * centroid(*b).z();
+    for (const auto& b : bodies) e += kinetic_energy(*b) + b->mass * s.gravity * state(*b).x.z();
     return e;
   }
 
@@ -394,27 +457,24 @@ struct Lane::Impl {
   }
 
   double choose_dt(double max_dt) const {
-    double vmax = 0, smin = INFINITY;
-    for (const auto& b : bodies) {
-      smin = std::min(smin, b->size);
-      if (b->rb->isActive()) {
-        const Vec3 v = from_bt(b->rb->getLinearVelocity()) / units::kVelocity;
-        const Vec3 w = from_bt(b->rb->getAngularVelocity());
-        vmax = std::max(vmax, v.norm() + 0.5 * b->size * w.norm());
-      }
-    }
+    // Each body moves at most max_motion_fraction of its own size per step (spin counted at
+    // its rim), so contacts are resolved before any body can pass through a neighbour.
     double dt = std::min(max_dt, s.max_time_step);
-    if (vmax > 0 && std::isfinite(smin)) dt = std::min(dt, s.max_motion_fraction * smin / vmax);
+    for (const auto& b : bodies) {
+      if (b->ballistic || !b->rb->isActive()) continue;
+      const double v = b->rb->getLinearVelocity().length() / units::kVelocity +
+                       0.5 * b->size * b->rb->getAngularVelocity().length();
+      if (v > 0) dt = std::min(dt, s.max_motion_fraction * b->size / v);
+    }
     return dt;
   }
 
   void update_rest(double dt) {
     for (auto& b : bodies) {
-      if (!b->rb->isActive()) continue;
+      if (b->ballistic || !b->rb->isActive()) continue;
       const double v = b->rb->getLinearVelocity().length() / units::kVelocity;
       const double w = b->rb->getAngularVelocity().length();
-      const bool touches = static_cast<size_t>(b->id) < touching.size() && touching[static_cast<size_t>(b->id)];
-      if (touches && v < s.rest_linear_speed && w < s.rest_angular_speed) {
+      if (touches(*b) && v < s.rest_linear_speed && w < s.rest_angular_speed) {
         b->rest_time += dt;
         if (b->rest_time >= s.rest_time) {
           b->rb->setLinearVelocity(btVector3(0, 0, 0));
@@ -447,6 +507,7 @@ struct Lane::Impl {
     const double frag_before = timing.fragmenter;
     process_contacts();
     for (const auto& b : bodies) {
+      if (b->ballistic) continue;
       const btTransform& tf = b->rb->getWorldTransform();
       if (!std::isfinite(tf.getOrigin().length2()) || !std::isfinite(b->rb->getLinearVelocity().length2()) ||
           !std::isfinite(b->rb->getAngularVelocity().length2())) {
@@ -455,6 +516,7 @@ struct Lane::Impl {
         throw std::runtime_error(m.str());
       }
     }
+    release_separated();
     check_ledger();
     const double e = mechanical_energy() + fines_energy;
     if (std::isfinite(last_energy) && e > last_energy) energy_created += e - last_energy;
@@ -508,14 +570,35 @@ int Lane::bodies_in_contact() const {
 
 bool Lane::all_asleep() const {
   for (const auto& b : impl_->bodies)
-    if (b->rb->isActive()) return false;
+    if (!b->ballistic && b->rb->isActive()) return false;
+  return true;
+}
+
+int Lane::ballistic_count() const {
+  int n = 0;
+  for (const auto& b : impl_->bodies) n += b->ballistic;
+  return n;
+}
+
+bool Lane::quiescent() const {
+  const double g = impl_->s.gravity;
+  for (const auto& b : impl_->bodies) {
+    if (b->ballistic || !b->rb->isActive()) continue;
+    const Vec3 v = from_bt(b->rb->getLinearVelocity()) / units::kVelocity;
+    if (!impl_->touches(*b) && v.z() >= 0) continue;  // flying away from the anvil: separated
+    // Fastest this body can meet anything: its speed, the rim speed of its spin, and the
+    // speed a fall from its height adds. A pair of such bodies gives each at most u^2 (J/kg).
+    const double u = v.norm() + b->rb->getAngularVelocity().length() * b->size +
+                     std::sqrt(2.0 * g * std::max(0.0, impl_->centroid(*b).z()));
+    if (u * u >= impl_->s.min_specific_energy) return false;
+  }
   return true;
 }
 
 bool Lane::all_separated() const {
   if (bodies_in_contact() > 0) return false;
   for (const auto& b : impl_->bodies) {
-    if (b->rb->isActive() && b->rb->getLinearVelocity().z() < 0) return false;
+    if (!b->ballistic && b->rb->isActive() && b->rb->getLinearVelocity().z() < 0) return false;
   }
   return true;
 }
@@ -533,11 +616,13 @@ std::vector<BodyView> Lane::bodies() const {
     v.absorbed_specific_energy = b->absorbed;
     v.fracture_energy = b->En;
     v.initial_fracture_energy = b->E0;
-    v.asleep = !b->rb->isActive();
-    v.position = impl_->centroid(*b);
-    v.rotation = from_bt(b->rb->getWorldTransform().getBasis());
-    v.velocity = from_bt(b->rb->getLinearVelocity()) / units::kVelocity;
-    v.angular_velocity = from_bt(b->rb->getAngularVelocity());
+    v.asleep = !b->ballistic && !b->rb->isActive();
+    v.ballistic = b->ballistic;
+    const Impl::State st = impl_->state(*b);
+    v.position = st.x;
+    v.rotation = st.R;
+    v.velocity = st.v;
+    v.angular_velocity = st.w;
     v.local_shape = b->cell;
     out.push_back(std::move(v));
   }
@@ -557,6 +642,7 @@ std::uint64_t Lane::state_hash() const {
     }
     h.add(b->En);
     h.add(b->mass);
+    h.add(static_cast<std::int64_t>(b->ballistic));
   }
   h.add(impl_->fines_mass);
   for (const ContactEvent& e : impl_->events) {

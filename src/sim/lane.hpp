@@ -36,6 +36,7 @@ struct BodyView {
   double fracture_energy = 0.0;           ///< current threshold E_n (unit: J/kg)
   double initial_fracture_energy = 0.0;   ///< E_0 (unit: J/kg)
   bool asleep = false;
+  bool ballistic = false;  ///< separated from everything: flies on in closed form, outside Bullet
   Vec3 position = Vec3::Zero();           ///< centroid (unit: m)
   Mat3 rotation = Mat3::Identity();       ///< body frame -> world
   Vec3 velocity = Vec3::Zero();           ///< (unit: m/s)
@@ -108,7 +109,13 @@ public:
   bool all_asleep() const;
   /// True when no body touches anything and none moves toward the anvil.
   bool all_separated() const;
+  /// True when no further event can reach min_specific_energy: every body is asleep, flying
+  /// away from the anvil without contacts, or too slow (speed + spin + fall from its height)
+  /// to load any contact above the threshold. The breakage state can no longer change.
+  bool quiescent() const;
   int broken_count() const;
+  /// Bodies that separated and now fly in closed form.
+  int ballistic_count() const;
   const LaneTiming& timing() const;
   /// Hash of the exact state (poses, velocities, ledger, events).
   std::uint64_t state_hash() const;

@@ -24,12 +24,15 @@ struct SimSettings {
   double max_time_step = 2e-6;
   /// Smallest time step; a step needing less ends the run with an error (unit: s).
   double min_time_step = 1e-9;
-  /// The step adapts so no body moves more than this fraction of the smallest body's size
-  /// in one step (dimensionless).
+  /// The step adapts so that no body moves more than this fraction of its own size in one
+  /// step, spin counted at its rim (dimensionless).
   double max_motion_fraction = 0.01;
   /// Solver iterations per step (dimensionless). Fewer than about 100 leave a face-on
   /// impact of a cube asymmetric (spurious spin: 50 rad/s at 10 iterations).
   int solver_iterations = 100;
+  /// The solver stops iterating once no contact's velocity changes by more than this in an
+  /// iteration (unit: m/s).
+  double solver_tolerance = 1e-4;
   // --- contact
   /// Coefficient of restitution for normal impacts, particle-anvil and particle-particle
   /// (dimensionless, in [0, 1]).
@@ -53,7 +56,7 @@ struct SimSettings {
   // --- breakage layer
   /// Contact events whose specific energy is below this are ignored (no damage, no log entry)
   /// (unit: J/kg). In mills this cut-off changes results: many weak events add damage.
-  double min_specific_energy = 0.1;
+  double min_specific_energy = 1.0;
   /// Minimum fragment size kept as a body; smaller progeny goes to the fines ledger (unit: m).
   double d_min = 0.25e-3;
   /// E50b reading for t10 (eq. 7).

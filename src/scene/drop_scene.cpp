@@ -1,0 +1,188 @@
+#include "scene/drop_scene.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "model/tavares.hpp"
+#include "scene/materials.hpp"
+#include "scene/mesh.hpp"
+#include "scene/toml_reader.hpp"
+
+namespace breaksim::scene {
+
+void set_shape(DropScene& scene, const std::string& name) {
+  LoadedShape s = load_shape(name);
+  scene.spec.shape = std::move(s.shape);
+  scene.shape_name = name;
+  scene.warning = s.warning;
+}
+
+void apply_impact(DropScene& sc, const ImpactChoice& c, const std::string& where) {
+  const int given = c.energy.has_value() + c.velocity.has_value() + c.height.has_value() + c.probability.has_value();
+  if (given > 1) throw InputError(where + ": give only one of energy, velocity, height, probability");
+  const model::Material& m = sc.spec.material;
+  const double L = sc.spec.size;
+  double E = sc.nominal_energy;
+  if (c.energy) E = *c.energy;
+  if (c.velocity) {
+    if (!(*c.velocity > 0)) throw InputError(where + ": velocity must be positive");
+    E = 0.5 * *c.velocity * *c.velocity;
+  }
+  if (c.height) {
+    if (!(*c.height > 0)) throw InputError(where + ": height must be positive");
+    E = sc.spec.settings.gravity * *c.height;
+  }
+  if (c.probability) {
+    if (!(*c.probability > 0 && *c.probability < 1)) throw InputError(where + ": probability must be in (0, 1)");
+    E = model::energy_at_probability(m, L, *c.probability);
+  }
+  const double Emax = model::emax(m, L);
+  if (given > 0 || !(sc.nominal_energy > 0)) {
+    if (!(E > 0) || !(E < Emax)) {
+      std::ostringstream msg;
+      msg << where << ": impact energy " << E << " J/kg is outside the model's range (0, " << Emax << ") J/kg for "
+          << m.name << " at " << L * 1e3 << " mm";
+      throw InputError(msg.str());
+    }
+  }
+  sc.nominal_energy = E;
+  sc.spec.impact_velocity = std::sqrt(2.0 * E);
+}
+
+DropScene default_drop_scene() {
+  DropScene sc;
+  sc.spec.material = load_material("copper_ore");
+  sc.spec.size = 5.47e-3;
+  sc.spec.count = 48;
+  sc.spec.seed = 1;
+  set_shape(sc, "ore");
+  ImpactChoice c;
+  c.probability = 0.5;
+  apply_impact(sc, c, "default scene");
+  return sc;
+}
+
+namespace {
+
+void read_settings(TomlReader& r, sim::SimSettings& s) {
+  auto q = [&](const char* key, Dimension d, double& field) {
+    if (auto v = r.quantity_opt(key, d)) field = *v;
+  };
+  auto n = [&](const char* key, double& field) {
+    if (auto v = r.number_opt(key)) field = *v;
+  };
+  auto i = [&](const char* key, int& field) {
+    if (auto v = r.integer_opt(key)) field = static_cast<int>(*v);
+  };
+  q("max_time_step", Dimension::Time, s.max_time_step);
+  q("min_time_step", Dimension::Time, s.min_time_step);
+  n("max_motion_fraction", s.max_motion_fraction);
+  i("solver_iterations", s.solver_iterations);
+  q("solver_tolerance", Dimension::Velocity, s.solver_tolerance);
+  n("restitution", s.restitution);
+  n("friction", s.friction);
+  n("margin_fraction", s.margin_fraction);
+  q("restitution_velocity_threshold", Dimension::Velocity, s.restitution_velocity_threshold);
+  i("max_hull_vertices", s.max_hull_vertices);
+  q("rest_linear_speed", Dimension::Velocity, s.rest_linear_speed);
+  n("rest_angular_speed", s.rest_angular_speed);
+  q("rest_time", Dimension::Time, s.rest_time);
+  q("min_specific_energy", Dimension::SpecificEnergy, s.min_specific_energy);
+  if (auto v = r.string_opt("e50b")) {
+    if (*v == "exact") s.e50b_reading = model::E50bReading::Exact;
+    else if (*v == "literal") s.e50b_reading = model::E50bReading::LiteralEq7;
+    else throw InputError(r.at("e50b") + ": expected \"exact\" or \"literal\"");
+  }
+  if (auto v = r.string_opt("progeny")) {
+    if (*v == "beta") s.progeny_model = model::ProgenyModel::IncompleteBeta;
+    else if (*v == "gaudin") s.progeny_model = model::ProgenyModel::GaudinSchuhmann;
+    else throw InputError(r.at("progeny") + ": expected \"beta\" or \"gaudin\"");
+  }
+  if (auto v = r.boolean_opt("inherit_damage")) s.inherit_damage = *v;
+  if (auto v = r.string_opt("spawn_velocity")) {
+    if (*v == "post_loading") s.spawn_velocity = sim::SpawnVelocity::PostLoading;
+    else if (*v == "pre_impact") s.spawn_velocity = sim::SpawnVelocity::PreImpact;
+    else throw InputError(r.at("spawn_velocity") + ": expected \"post_loading\" or \"pre_impact\"");
+  }
+  n("impact_refinement", s.impact_refinement);
+  if (auto v = r.boolean_opt("rebreak")) s.rebreak = *v;
+  q("anvil_youngs_modulus", Dimension::Pressure, s.anvil_youngs_modulus);
+  n("anvil_poisson_ratio", s.anvil_poisson_ratio);
+  q("gravity", Dimension::Acceleration, s.gravity);
+  r.reject_unknown();
+}
+
+}  // namespace
+
+void validate_settings(const sim::SimSettings& s, const std::string& where) {
+  auto bad = [&](const std::string& key, const std::string& what) { throw InputError(where + ": settings." + key + ": " + what); };
+  if (!(s.max_time_step > 0)) bad("max_time_step", "must be positive");
+  if (!(s.min_time_step > 0) || s.min_time_step > s.max_time_step) bad("min_time_step", "must be in (0, max_time_step]");
+  if (!(s.max_motion_fraction > 0) || s.max_motion_fraction > 0.5) bad("max_motion_fraction", "must be in (0, 0.5]");
+  if (s.solver_iterations < 1) bad("solver_iterations", "must be at least 1");
+  if (!(s.restitution >= 0 && s.restitution <= 1)) bad("restitution", "must be in [0, 1]");
+  if (!(s.friction >= 0)) bad("friction", "must be >= 0");
+  if (!(s.margin_fraction > 0 && s.margin_fraction < 0.1)) bad("margin_fraction", "must be in (0, 0.1)");
+  if (s.max_hull_vertices != 0 && s.max_hull_vertices < 8) bad("max_hull_vertices", "must be 0 (no cap) or at least 8");
+  if (!(s.min_specific_energy >= 0)) bad("min_specific_energy", "must be >= 0");
+  if (!(s.d_min > 0)) bad("d_min", "must be positive");
+  if (!(s.anvil_youngs_modulus >= 0)) bad("anvil_youngs_modulus", "must be >= 0 (0 = rigid)");
+  if (!(s.gravity >= 0)) bad("gravity", "must be >= 0");
+}
+
+DropScene load_drop_scene(const std::string& path) {
+  const toml::table t = parse_toml_file(path);
+  TomlReader r(t, path);
+  DropScene sc = default_drop_scene();
+  sc.source = path;
+  const std::filesystem::path base = std::filesystem::path(path).parent_path();
+  if (auto m = r.string_opt("material")) {
+    const bool is_path = m->find('/') != std::string::npos || std::filesystem::path(*m).extension() == ".toml";
+    sc.spec.material = load_material(is_path && std::filesystem::path(*m).is_relative() ? (base / *m).string() : *m);
+  }
+  if (auto v = r.quantity_opt("size", Dimension::Length)) {
+    if (!(*v > 0)) throw InputError(r.at("size") + ": must be positive");
+    sc.spec.size = *v;
+  }
+  if (auto v = r.string_opt("shape")) {
+    const bool builtin = *v == "ore" || *v == "cube" || *v == "sphere";
+    set_shape(sc, builtin || std::filesystem::path(*v).is_absolute() ? *v : (base / *v).string());
+  }
+  if (auto v = r.integer_opt("count")) {
+    if (*v < 1 || *v > 100000) throw InputError(r.at("count") + ": must be in [1, 100000]");
+    sc.spec.count = static_cast<int>(*v);
+  }
+  ImpactChoice c;
+  c.energy = r.quantity_opt("energy", Dimension::SpecificEnergy);
+  c.velocity = r.quantity_opt("velocity", Dimension::Velocity);
+  c.height = r.quantity_opt("height", Dimension::Length);
+  c.probability = r.number_opt("probability");
+  if (auto v = r.integer_opt("seed")) sc.spec.seed = static_cast<std::uint64_t>(*v);
+  if (auto v = r.boolean_opt("random_orientation")) sc.spec.random_orientation = *v;
+  if (auto v = r.quantity_opt("d_min", Dimension::Length)) sc.spec.settings.d_min = *v;
+  if (auto v = r.quantity_opt("time_limit", Dimension::Time)) {
+    if (!(*v > 0)) throw InputError(r.at("time_limit") + ": must be positive");
+    sc.spec.time_limit = *v;
+  }
+  if (auto v = r.quantity_opt("after", Dimension::Time)) {
+    if (!(*v >= 0)) throw InputError(r.at("after") + ": must be >= 0");
+    sc.spec.after = *v;
+  }
+  if (auto out = r.table_opt("output")) {
+    if (auto d = out->string_opt("dir")) sc.out_dir = *d;
+    if (auto v = out->quantity_opt("vtk_interval", Dimension::Time)) sc.vtk_interval = *v;
+    out->reject_unknown();
+  }
+  if (auto st = r.table_opt("settings")) read_settings(*st, sc.spec.settings);
+  r.reject_unknown();
+  // The default energy belongs to the default material and size: re-resolve it if they changed.
+  if (!c.energy && !c.velocity && !c.height && !c.probability) c.probability = 0.5;
+  apply_impact(sc, c, path);
+  validate_settings(sc.spec.settings, path);
+  if (sc.spec.settings.d_min >= sc.spec.size) throw InputError(path + ": d_min must be smaller than size");
+  return sc;
+}
+
+}  // namespace breaksim::scene
