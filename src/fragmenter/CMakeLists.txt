@@ -1,1 +1,3 @@
-# The fragmenter (owns Voro++): filled by the fragmenter issue.
+# The fragmenter (owns Voro++, linked PRIVATE: no Voro++ type in a header).
+add_library(breaksim_fragmenter STATIC fragmenter.cpp)
+target_link_libraries(breaksim_fragmenter PUBLIC breaksim_core PRIVATE voro)

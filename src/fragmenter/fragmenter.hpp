@@ -21,6 +21,21 @@ struct FragmenterSettings {
   double impact_refinement = 1.0;
   /// Maximum number of cells one parent is cut into (bounds the cost) (dimensionless).
   int max_cells = 4000;
+  /// Relative tolerance on each cell's volume in the weight fit (dimensionless); cells smaller
+  /// than `volume_abs_tolerance` of the parent are judged on that absolute tolerance instead.
+  double volume_tolerance = 2e-2;
+  /// Absolute volume tolerance of the fit, as a fraction of the parent volume (dimensionless).
+  double volume_abs_tolerance = 1e-5;
+  /// Newton iterations of the weight fit per pass (dimensionless).
+  int max_newton_iterations = 12;
+  /// Layouts tried (dimensionless, >= 1): the first with an assumed volume / size^3 of a cell,
+  /// the others with the one measured per size class on the first; the best sieve match is kept.
+  int shape_passes = 4;
+  /// Number of cells the lumped fines region near the impact point is cut into (dimensionless, >= 1).
+  int fines_cells = 4;
+  /// Equal-mass entries the lumped fines mass is recorded as, at the target's quantiles below
+  /// d_min (dimensionless, >= 1).
+  int fines_classes = 8;
 };
 
 /// One convex fragment, in the parent's frame (SI units).
@@ -34,18 +49,37 @@ struct Fragment {
 };
 
 /// Mass that left as fines (cells below d_min): kept, never lost.
+///
+/// Two kinds of entries: (1) cells cut as fragments that came out below d_min: their real sieve
+/// size and exact mass; (2) the lumped fines region (cells near the impact point cut only to
+/// carry the target's mass below d_min): its mass is split into `lumped_classes` equal-mass
+/// entries whose sizes are *nominal*, the target's quantiles below d_min, not cell sizes.
+/// `volume` = parent volume - sum of fragment volumes, so it also carries Voro++'s round-off.
 struct Fines {
-  std::vector<double> sizes;   ///< sieve size of each fine cell (unit: m)
-  std::vector<double> masses;  ///< mass of each fine cell (unit: kg)
-  double volume = 0.0;         ///< total volume (unit: m^3)
-  double mass = 0.0;           ///< total mass (unit: kg)
+  std::vector<double> sizes;   ///< sieve size of each entry: real (kind 1) or nominal (kind 2) (unit: m)
+  std::vector<double> masses;  ///< mass of each entry (unit: kg)
+  double volume = 0.0;         ///< total volume: parent volume - sum of fragment volumes (unit: m^3)
+  double mass = 0.0;           ///< total mass, density * volume (unit: kg)
+  double lumped_mass = 0.0;    ///< mass of the lumped region, kind 2 (unit: kg)
+  int lumped_cells = 0;        ///< cells the lumped region was cut into (dimensionless)
+};
+
+/// Diagnostics of one fragmentation.
+struct FragmentStats {
+  int cells = 0;                   ///< cells in the final tessellation, fines cells included
+  int empty_cells = 0;             ///< cells of the final tessellation that came out empty
+  int tessellations = 0;           ///< Voro++ tessellations computed (fit iterations included)
+  double max_volume_error = 0.0;   ///< max |V - V_target| / V_target over fragment cells (dimensionless)
 };
 
 struct FragmentResult {
   std::vector<Fragment> fragments;
   Fines fines;
-  double parent_volume = 0.0;  ///< (unit: m^3)
+  double parent_volume = 0.0;  ///< exact polyhedral volume of the parent (unit: m^3)
   double parent_mass = 0.0;    ///< (unit: kg)
+  double parent_size = 0.0;    ///< core::sieve_size of the parent (unit: m)
+  std::vector<Vec3> seeds;     ///< seed of every cell of the final tessellation, parent frame (unit: m)
+  FragmentStats stats;
 };
 
 /// Input of one fragmentation.
@@ -61,5 +95,28 @@ struct FragmentRequest {
 /// d_min >= parent size, bad density) before Voro++ is reached. Deterministic for a seed.
 /// Guarantees: sum of fragment volumes + fines volume = parent volume to 1e-12 relative.
 FragmentResult fragment(const FragmentRequest& request, const FragmenterSettings& settings);
+
+/// Plain (unweighted) Voronoi cells of `seeds` (unit: m) clipped to the convex `parent` by its
+/// face planes, in seed order; an empty cell is returned with no vertices. Same normalisation
+/// and validation as fragment() (seeds strictly inside, no two closer than 1e-6 of the size).
+/// Used as the cost reference of the benchmark and by tests. Throws InputError on bad input.
+std::vector<ConvexPolyhedron> voronoi_cells(const ConvexPolyhedron& parent, const std::vector<Vec3>& seeds);
+
+/// Comparison of a fragmentation's mass-size distribution with its target.
+struct PsdComparison {
+  std::vector<double> sieves;            ///< sqrt(2) series from L down to d_min, plus d_min (unit: m), descending
+  std::vector<double> target;            ///< target mass % passing each sieve
+  std::vector<double> passing;           ///< fragments + fines, mass % of the parent passing
+  std::vector<double> resolved_target;   ///< target conditioned on sizes above d_min, mass %
+  std::vector<double> resolved_passing;  ///< fragments only, mass % of the fragments' mass
+  double max_error = 0.0;                ///< max |passing - target| over the sieves (unit: points)
+  double max_resolved_error = 0.0;       ///< max |resolved_passing - resolved_target| (unit: points)
+  double t10_target = 0.0;               ///< target passing at L/10 (mass %)
+  double t10 = 0.0;                      ///< fragments + fines passing at L/10 (mass %)
+};
+
+/// Sieve analysis of `result` against `target` (sizes by core::sieve_size, fines entries at
+/// their recorded sizes). L = result.parent_size, `d_min` in m.
+PsdComparison compare_psd(const FragmentResult& result, const SizeDistribution& target, double d_min);
 
 }  // namespace breaksim::fragmenter
