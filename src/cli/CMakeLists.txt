@@ -1,3 +1,4 @@
-add_executable(breaksim main.cpp cmd_model.cpp)
+add_executable(breaksim main.cpp cmd_model.cpp cmd_fragment.cpp)
 target_link_libraries(breaksim PRIVATE breaksim_scene CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(breaksim PRIVATE breaksim_fragmenter)
 set_target_properties(breaksim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

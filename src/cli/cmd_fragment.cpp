@@ -1,0 +1,273 @@
+#include "cli/cmd_fragment.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "core/output_dir.hpp"
+#include "core/units.hpp"
+#include "fragmenter/fragmenter.hpp"
+#include "model/tavares.hpp"
+#include "scene/materials.hpp"
+#include "scene/mesh.hpp"
+
+namespace breaksim::cli {
+namespace {
+
+std::string num(double v) {
+  std::ostringstream s;
+  s << std::setprecision(10) << v;
+  return s.str();
+}
+
+struct FragmentOptions {
+  std::string material = "copper_ore";
+  std::string size = "5.47mm";
+  std::string energy, t10;
+  std::string mesh = "ore";
+  std::string d_min = "0.25mm";
+  std::string impact;
+  std::uint64_t seed = 1;
+  std::string out;
+};
+
+// The parent (scaled to sieve size L) and the target t10 of one run, from the options.
+struct Setup {
+  model::Material mat;
+  double L = 0.0;
+  double t10 = 0.0;
+  ConvexPolyhedron parent;
+};
+
+Setup make_setup(const FragmentOptions& o) {
+  Setup s;
+  s.mat = scene::load_material(o.material);
+  s.L = parse_quantity(o.size, Dimension::Length, "--size");
+  if (!(s.L > 0)) throw InputError("--size: must be positive");
+  if (o.energy.empty() == o.t10.empty()) throw InputError("give exactly one of --energy and --t10");
+  if (!o.energy.empty()) {
+    const double E = parse_quantity(o.energy, Dimension::SpecificEnergy, "--energy");
+    const double Emax = model::emax(s.mat, s.L);
+    if (!(E > 0 && E < Emax)) {
+      throw InputError("--energy: " + num(E) + " J/kg is outside (0, Emax = " + num(Emax) + " J/kg) for " + s.mat.name);
+    }
+    s.t10 = model::t10(s.mat, s.L, E);
+  } else {
+    s.t10 = parse_quantity(o.t10, Dimension::Dimensionless, "--t10");
+    if (!(s.t10 > 0 && s.t10 < 100)) throw InputError("--t10: " + num(s.t10) + " is outside (0, 100)");
+  }
+  const scene::LoadedShape shape = scene::load_shape(o.mesh);
+  if (!shape.warning.empty()) std::cerr << "breaksim: warning: " << shape.warning << "\n";
+  s.parent = scene::scaled_to_sieve_size(shape.shape, s.L);
+  return s;
+}
+
+std::optional<Vec3> parse_impact(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  const std::vector<double> v = parse_quantity_list(text, Dimension::Length, "--impact");
+  if (v.size() != 3) throw InputError("--impact: expected x,y,z (unit: m)");
+  return Vec3(v[0], v[1], v[2]);
+}
+
+std::string fragments_csv(const fragmenter::FragmentResult& r) {
+  std::ostringstream s;
+  s << std::setprecision(12);
+  s << "id,volume_m3,mass_kg,sieve_size_m,cx_m,cy_m,cz_m,vertices\n";
+  for (size_t i = 0; i < r.fragments.size(); ++i) {
+    const auto& f = r.fragments[i];
+    s << i << "," << f.volume << "," << f.mass << "," << f.sieve_size << "," << f.centroid.x() << "," << f.centroid.y()
+      << "," << f.centroid.z() << "," << f.cell.vertices.size() << "\n";
+  }
+  return s.str();
+}
+
+std::string fragments_obj(const fragmenter::FragmentResult& r) {
+  std::ostringstream s;
+  s << std::setprecision(12) << "# breaksim fragment: one object per fragment, parent frame (unit: m)\n";
+  size_t base = 1;
+  for (size_t i = 0; i < r.fragments.size(); ++i) {
+    const ConvexPolyhedron& c = r.fragments[i].cell;
+    s << "o fragment_" << i << "\n";
+    for (const Vec3& v : c.vertices) s << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+    for (const auto& f : c.faces) {
+      s << "f";
+      for (int k : f) s << " " << base + static_cast<size_t>(k);
+      s << "\n";
+    }
+    base += c.vertices.size();
+  }
+  return s.str();
+}
+
+std::string psd_csv(const fragmenter::PsdComparison& c) {
+  std::ostringstream s;
+  s << std::setprecision(10) << "size_m,target_passing_percent,passing_percent,resolved_passing_percent\n";
+  for (size_t k = 0; k < c.sieves.size(); ++k) {
+    s << c.sieves[k] << "," << c.target[k] << "," << c.passing[k] << "," << c.resolved_passing[k] << "\n";
+  }
+  return s.str();
+}
+
+int run_fragment(const FragmentOptions& o) {
+  if (o.out.empty()) throw InputError("--out: an output folder is required");
+  const Setup s = make_setup(o);
+  fragmenter::FragmenterSettings st;
+  st.d_min = parse_quantity(o.d_min, Dimension::Length, "--d-min");
+  if (!(st.d_min > 0)) throw InputError("--d-min: must be positive");
+  if (!(st.d_min < s.L)) throw InputError("--d-min: " + num(st.d_min) + " m must be below the parent size " + num(s.L) + " m");
+  const fragmenter::FragmentRequest rq{s.parent, s.mat.density, model::progeny_distribution(s.mat, s.L, s.t10),
+                                       parse_impact(o.impact), o.seed};
+
+  StagedDir dir(o.out);
+  const auto t0 = std::chrono::steady_clock::now();
+  const fragmenter::FragmentResult r = fragmenter::fragment(rq, st);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const fragmenter::PsdComparison c = fragmenter::compare_psd(r, rq.target, st.d_min);
+
+  double frag_mass = 0.0;
+  for (const auto& f : r.fragments) frag_mass += f.mass;
+  nlohmann::ordered_json j;
+  j["material"] = s.mat.name;
+  j["size_m"] = s.L;
+  j["seed"] = o.seed;
+  j["d_min_m"] = st.d_min;
+  j["parent_mass_kg"] = r.parent_mass;
+  j["parent_volume_m3"] = r.parent_volume;
+  j["fragment_mass_kg"] = frag_mass;
+  j["fines_mass_kg"] = r.fines.mass;
+  j["fines_lumped_mass_kg"] = r.fines.lumped_mass;
+  j["n_fragments"] = r.fragments.size();
+  j["n_cells"] = r.stats.cells;
+  j["empty_cells"] = r.stats.empty_cells;
+  j["tessellations"] = r.stats.tessellations;
+  j["t10_target"] = c.t10_target;
+  j["t10"] = c.t10;
+  j["max_psd_error_points"] = c.max_error;
+  j["max_resolved_psd_error_points"] = c.max_resolved_error;
+  j["seconds"] = seconds;
+  write_file_atomic(dir.file("fragments.csv"), fragments_csv(r));
+  write_file_atomic(dir.file("psd.csv"), psd_csv(c));
+  write_file_atomic(dir.file("fragments.obj"), fragments_obj(r));
+  write_file_atomic(dir.file("summary.json"), j.dump(2) + "\n");
+  dir.commit();
+  std::cout << r.fragments.size() << " fragments, t10 " << num(c.t10) << " % (target " << num(c.t10_target)
+            << " %), max PSD error " << num(c.max_error) << " points, written to " << o.out << "\n";
+  return 0;
+}
+
+struct StudyOptions {
+  std::string materials = "copper_ore,limestone";
+  std::string probabilities = "0.001,0.01,0.1,0.5,0.9,0.99";
+  std::string extreme_t10 = "1,60";
+  std::string extreme_material = "copper_ore";
+  std::string size = "5.47mm";
+  std::string d_min = "0.25mm";
+  std::string mesh = "ore";
+  int seeds = 20;
+};
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> v;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (!item.empty()) v.push_back(item);
+  }
+  return v;
+}
+
+int run_study(const StudyOptions& o) {
+  const double L = parse_quantity(o.size, Dimension::Length, "--size");
+  if (!(L > 0)) throw InputError("--size: must be positive");
+  fragmenter::FragmenterSettings st;
+  st.d_min = parse_quantity(o.d_min, Dimension::Length, "--d-min");
+  if (!(st.d_min > 0 && st.d_min < L)) throw InputError("--d-min: must be in (0, size)");
+  if (o.seeds < 1) throw InputError("--seeds: must be >= 1");
+  const scene::LoadedShape shape = scene::load_shape(o.mesh);
+  const ConvexPolyhedron parent = scene::scaled_to_sieve_size(shape.shape, L);
+
+  struct Case {
+    model::Material mat;
+    double P, E, t10;
+  };
+  std::vector<Case> cases;
+  for (const std::string& name : split(o.materials)) {
+    const model::Material m = scene::load_material(name);
+    for (double P : parse_quantity_list(o.probabilities, Dimension::Dimensionless, "--probabilities")) {
+      if (!(P > 0 && P < 1)) throw InputError("--probabilities: " + num(P) + " is outside (0, 1)");
+      const double E = model::energy_at_probability(m, L, P);
+      cases.push_back({m, P, E, model::t10(m, L, E)});
+    }
+  }
+  if (!o.extreme_t10.empty()) {
+    const model::Material m = scene::load_material(o.extreme_material);
+    for (double t : parse_quantity_list(o.extreme_t10, Dimension::Dimensionless, "--extreme-t10")) {
+      if (!(t > 0 && t < 100)) throw InputError("--extreme-t10: " + num(t) + " is outside (0, 100)");
+      cases.push_back({m, std::nan(""), std::nan(""), t});
+    }
+  }
+  std::cout << "material,P,energy_J_per_kg,t10_target,mean_max_error_points,worst_max_error_points,"
+               "mean_t10_error_points,mean_resolved_error_points,mean_fragments,mean_fines_percent,mean_ms\n";
+  for (const Case& c : cases) {
+    const SizeDistribution target = model::progeny_distribution(c.mat, L, c.t10);
+    double e = 0, worst = 0, te = 0, re = 0, nfr = 0, fines = 0, ms = 0;
+    for (int seed = 1; seed <= o.seeds; ++seed) {
+      fragmenter::FragmentRequest rq{parent, c.mat.density, target, std::nullopt, static_cast<std::uint64_t>(seed)};
+      const auto t0 = std::chrono::steady_clock::now();
+      const fragmenter::FragmentResult r = fragmenter::fragment(rq, st);
+      ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const fragmenter::PsdComparison p = fragmenter::compare_psd(r, target, st.d_min);
+      e += p.max_error;
+      worst = std::max(worst, p.max_error);
+      te += std::abs(p.t10 - p.t10_target);
+      re += p.max_resolved_error;
+      nfr += static_cast<double>(r.fragments.size());
+      fines += 100.0 * r.fines.mass / r.parent_mass;
+    }
+    const double n = o.seeds;
+    std::cout << c.mat.name << "," << (std::isnan(c.P) ? std::string("") : num(c.P)) << ","
+              << (std::isnan(c.E) ? std::string("") : num(c.E)) << "," << num(c.t10) << "," << num(e / n) << ","
+              << num(worst) << "," << num(te / n) << "," << num(re / n) << "," << num(nfr / n) << "," << num(fines / n)
+              << "," << num(ms / n) << std::endl;
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_fragment_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<FragmentOptions>();
+  CLI::App* c = app.add_subcommand("fragment", "Cut one particle into fragments following the model's progeny distribution");
+  c->add_option("--material", o->material, "Preset name or material .toml (density, alpha, beta)")->capture_default_str();
+  c->add_option("--size", o->size, "Parent sieve size L (unit suffix mm, m, um)")->capture_default_str();
+  c->add_option("--energy", o->energy, "Specific impact energy (J/kg), in (0, Emax): gives t10 (eq. 6)");
+  c->add_option("--t10", o->t10, "Target t10 (mass %), in (0, 100), instead of --energy");
+  c->add_option("--mesh", o->mesh, "Parent shape: ore, cube, sphere or a mesh file (OBJ/STL/PLY)")->capture_default_str();
+  c->add_option("--d-min", o->d_min, "Minimum fragment size; smaller cells go to the fines")->capture_default_str();
+  c->add_option("--impact", o->impact, "Impact point x,y,z in the parent's frame (unit: m)");
+  c->add_option("--seed", o->seed, "Seed of the random generator")->capture_default_str();
+  c->add_option("--out", o->out, "Output folder (written atomically)")->required();
+  c->callback([o, &exit_code] { exit_code = run_fragment(*o); });
+}
+
+void add_fragment_study_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<StudyOptions>();
+  CLI::App* c = app.add_subcommand("fragment-study", "Accuracy of the fragmenter against the model's progeny distribution");
+  c->add_option("--materials", o->materials, "Comma-separated material presets")->capture_default_str();
+  c->add_option("--probabilities", o->probabilities, "Breakage probabilities giving the energies")->capture_default_str();
+  c->add_option("--extreme-t10", o->extreme_t10, "Extra targets at fixed t10 (mass %), empty for none")->capture_default_str();
+  c->add_option("--extreme-material", o->extreme_material, "Material of the fixed-t10 targets")->capture_default_str();
+  c->add_option("--size", o->size, "Parent sieve size L")->capture_default_str();
+  c->add_option("--d-min", o->d_min, "Minimum fragment size")->capture_default_str();
+  c->add_option("--mesh", o->mesh, "Parent shape")->capture_default_str();
+  c->add_option("--seeds", o->seeds, "Seeds per case (1..n)")->capture_default_str();
+  c->callback([o, &exit_code] { exit_code = run_study(*o); });
+}
+
+}  // namespace breaksim::cli
