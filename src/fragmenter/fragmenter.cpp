@@ -423,7 +423,6 @@ Tessellation fit_weights(const UnitParent& u, Layout& L, const FragmenterSetting
     const Eigen::VectorXd dw = solver.solve(r);
     if (!dw.allFinite()) break;
     const double r0 = residual_norm(t, L.target);
-    if (std::getenv("FRAG_DEBUG2")) std::fprintf(stderr, "  newton it %d err %.3g r0 %.3g empty %d\n", it, fit_error(t, L.target, st.volume_tolerance, abs_tol), r0, t.empty);
     bool accepted = false;
     double alpha = 1.0;
     for (int ls = 0; ls < 6 && !accepted; ++ls, alpha *= 0.5) {
@@ -449,7 +448,8 @@ Tessellation fit_weights(const UnitParent& u, Layout& L, const FragmenterSetting
 // Sieve analysis of the unit-size cells of a tessellation: max error (points) of fragments +
 // lumped fines against the target, used to keep the best shape pass.
 double unit_psd_error(const Tessellation& t, const Layout& L, const std::vector<double>& sieve_unit,
-                      const std::vector<double>& target_at, double d_unit, std::vector<double>& sizes) {
+                      const std::vector<double>& target_at, const std::vector<double>& weight, double d_unit,
+                      std::vector<double>& sizes) {
   std::vector<double> sz, ms;
   sizes.assign(L.seeds.size(), 0.0);
   for (size_t i = 0; i < L.seeds.size(); ++i) {
@@ -462,8 +462,82 @@ double unit_psd_error(const Tessellation& t, const Layout& L, const std::vector<
   }
   const std::vector<double> p = passing_of(sieve_unit, sz, ms);
   double e = 0.0;
-  for (size_t k = 0; k < p.size(); ++k) e = std::max(e, std::abs(p[k] - target_at[k]));
+  for (size_t k = 0; k < p.size(); ++k) e = std::max(e, weight[k] * std::abs(p[k] - target_at[k]));
   return e;
+}
+
+// Size-class correction: with each cell's shape held fixed, a cell of volume V has the sieve
+// size s (V / V_now)^(1/3). Coordinate descent over the fragment cells (coarse first) tries
+// moving each one to its class's lower edge, middle or upper edge (5 % inside), the other
+// fragments scaled to keep the total, and keeps a move when the predicted sieve error drops.
+// Sets the new target volumes; returns the predicted error (points).
+double correct_volumes(const Tessellation& t, Layout& L, const std::vector<double>& sizes, const std::vector<int>& frag_cls,
+                       const Classes& cls, const std::vector<double>& sieve_unit, const std::vector<double>& target_at,
+                       const std::vector<double>& weight, double V0) {
+  const int nF = L.n_fragments;
+  std::vector<int> live;
+  std::vector<double> V(nF, 0.0);
+  double fixed = 0.0;  // fines cells and empty or sizeless cells: pass every sieve >= d
+  for (int i = 0; i < static_cast<int>(L.seeds.size()); ++i) {
+    const double v = t.cells[i].volume;
+    if (i < nF && v > 0 && sizes[i] > 0) {
+      live.push_back(i);
+      V[i] = v;
+    } else {
+      fixed += v;
+    }
+  }
+  std::sort(live.begin(), live.end(), [&](int a, int b) { return V[a] > V[b]; });
+  // Predicted size of every live cell at volumes W: S[i] = sizes[i] (W[i] / V[i])^(1/3).
+  std::vector<double> W = V, S = sizes;
+  auto error = [&](int changed, double w_changed, double s_changed, double scale_others) {
+    const double grow = std::cbrt(scale_others);
+    double e = 0.0;
+    for (size_t k = 0; k < sieve_unit.size(); ++k) {
+      double pass = fixed;
+      for (int i : live) {
+        if (i == changed) {
+          if (s_changed <= sieve_unit[k]) pass += w_changed;
+        } else if (S[i] * grow <= sieve_unit[k]) {
+          pass += W[i] * scale_others;
+        }
+      }
+      e = std::max(e, weight[k] * std::abs(100.0 * pass / V0 - target_at[k]));
+    }
+    return e;
+  };
+  double total = 0.0;
+  for (int i : live) total += W[i];
+  double best = error(-1, 0.0, 0.0, 1.0);
+  for (int sweep = 0; sweep < 2; ++sweep) {
+    bool moved = false;
+    for (int i : live) {
+      const int c = frag_cls[i];
+      const double want[3] = {cls.lo[c] * 1.05, std::sqrt(cls.lo[c] * cls.hi[c]), cls.hi[c] / 1.05};
+      for (double sw : want) {
+        const double wi = W[i] * std::pow(sw / S[i], 3.0);
+        if (!(wi < 0.9 * total)) continue;
+        const double scale = (total - wi) / (total - W[i]);
+        const double e = error(i, wi, sw, scale);
+        if (e < best - 1e-9) {
+          best = e;
+          const double grow = std::cbrt(scale);
+          for (int j : live) {
+            if (j == i) continue;
+            W[j] *= scale;
+            S[j] *= grow;
+          }
+          W[i] = wi;
+          S[i] = sw;
+          moved = true;
+          break;
+        }
+      }
+    }
+    if (!moved) break;
+  }
+  for (int i : live) L.target[i] = W[i];
+  return best;
 }
 
 std::vector<double> psd_sieves(double L, double d_min) {
@@ -485,7 +559,7 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
     throw InputError("fragmenter: max_cells must be in [2, " + std::to_string(kMaxCellsHard) + "]");
   }
   if (!(st.volume_tolerance > 0) || !(st.volume_abs_tolerance > 0) || st.max_newton_iterations < 0 ||
-      st.shape_passes < 1 || st.fines_cells < 1 || st.fines_classes < 1) {
+      st.shape_passes < 1 || st.correction_rounds < 0 || !(st.target_error >= 0) || st.fines_cells < 1 || st.fines_classes < 1) {
     throw InputError("fragmenter: fit settings out of range");
   }
   const UnitParent u = normalise(rq.parent);
@@ -522,14 +596,22 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
   const double vf = nf ? Pf / 100.0 * u.volume / nf : 0.0;
   const int max_fragments = std::max(1, st.max_cells - nf);
   const std::vector<double> sieves = psd_sieves(Lsize, st.d_min);
-  std::vector<double> sieve_unit, target_at;
+  // Objective: the max weighted error (points) over the evaluation series and L/10 (t10), unit
+  // sizes. t10 weighs 4: its accuracy goal (0.5 points) is a quarter of the sieves' (2 points).
+  std::vector<double> sieve_unit, target_at, weight;
   for (double s : sieves) {
     sieve_unit.push_back(s / Lsize);
     target_at.push_back(rq.target.passing(s));
+    weight.push_back(1.0);
+  }
+  if (0.1 * Lsize > st.d_min) {
+    sieve_unit.push_back(0.1);
+    target_at.push_back(rq.target.passing(0.1 * Lsize));
+    weight.push_back(4.0);
   }
 
   Rng rng(rq.seed);
-  const Classes cls = make_classes(rq.target, Lsize, sieve_unit);
+  const Classes cls = make_classes(rq.target, Lsize, std::vector<double>(sieve_unit.begin(), sieve_unit.begin() + sieves.size()));
   const double k0 = 0.4;  // initial volume / sieve size^3 of a cell (measured afterwards)
   std::vector<double> k_cls(cls.mass.size(), k0);
   Layout best_layout;
@@ -552,19 +634,29 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
 
     Tessellation t = fit_weights(u, L, st, out.stats.tessellations, true);
     std::vector<double> sizes;
-    const double err = unit_psd_error(t, L, sieve_unit, target_at, d, sizes);
-    if (err < best_err) {
-      best_err = err;
-      best_layout = L;
-      best_t = t;
+    double err = unit_psd_error(t, L, sieve_unit, target_at, weight, d, sizes);
+    const std::vector<double> sizes0 = sizes;
+    const Tessellation t0 = t;
+    const Layout L0 = L;
+    for (int round = 0;; ++round) {
+      if (err < best_err) {
+        best_err = err;
+        best_layout = L;
+        best_t = t;
+      }
+      if (best_err <= st.target_error || round >= st.correction_rounds) break;
+      correct_volumes(t, L, sizes, frag_cls, cls, sieve_unit, target_at, weight, u.volume);
+      t = fit_weights(u, L, st, out.stats.tessellations, true);
+      err = unit_psd_error(t, L, sieve_unit, target_at, weight, d, sizes);
     }
+    if (best_err <= st.target_error) break;
     if (pass == 0) {
       // Measured shape factor per class (median), or the overall median for a class without cells.
       std::vector<std::vector<double>> per(cls.mass.size());
       std::vector<double> all;
-      for (int i = 0; i < L.n_fragments; ++i) {
-        if (!(t.cells[i].volume > 0) || !(sizes[i] > 0)) continue;
-        const double k = t.cells[i].volume / (sizes[i] * sizes[i] * sizes[i]);
+      for (int i = 0; i < L0.n_fragments; ++i) {
+        if (!(t0.cells[i].volume > 0) || !(sizes0[i] > 0)) continue;
+        const double k = t0.cells[i].volume / (sizes0[i] * sizes0[i] * sizes0[i]);
         per[frag_cls[i]].push_back(k);
         all.push_back(k);
       }
@@ -583,7 +675,7 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
   out.stats.cells = static_cast<int>(B.seeds.size());
   out.stats.empty_cells = T.empty;
   for (const Vec3& s : B.seeds) out.seeds.push_back(u.centre + u.scale * s);
-  double frag_volume = 0.0, fines_cells_volume = 0.0, lumped_volume = 0.0;
+  double frag_volume = 0.0, fines_cells_volume = 0.0;
   for (int i = 0; i < static_cast<int>(B.seeds.size()); ++i) {
     const CellData& cd = T.cells[i];
     if (!(cd.volume > 0)) continue;
@@ -598,10 +690,7 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
     }
     const MassProperties m = mp.volume < 0 ? mass_properties(cell) : mp;
     if (!(m.volume > 0)) continue;  // a numerically empty cell: its round-off goes to the fines
-    if (i >= B.n_fragments) {
-      lumped_volume += m.volume;
-      continue;
-    }
+    if (i >= B.n_fragments) continue;  // the lumped fines region: its volume is in parent - fragments
     const double size = sieve_size(cell);
     if (size < st.d_min) {
       out.fines.sizes.push_back(size);
@@ -633,7 +722,6 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
       out.fines.masses.push_back(out.fines.lumped_mass / K);
     }
   }
-  (void)lumped_volume;
   return out;
 }
 

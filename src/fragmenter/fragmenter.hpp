@@ -23,7 +23,7 @@ struct FragmenterSettings {
   int max_cells = 4000;
   /// Relative tolerance on each cell's volume in the weight fit (dimensionless); cells smaller
   /// than `volume_abs_tolerance` of the parent are judged on that absolute tolerance instead.
-  double volume_tolerance = 2e-2;
+  double volume_tolerance = 5e-2;
   /// Absolute volume tolerance of the fit, as a fraction of the parent volume (dimensionless).
   double volume_abs_tolerance = 1e-5;
   /// Newton iterations of the weight fit per pass (dimensionless).
@@ -31,6 +31,13 @@ struct FragmenterSettings {
   /// Layouts tried (dimensionless, >= 1): the first with an assumed volume / size^3 of a cell,
   /// the others with the one measured per size class on the first; the best sieve match is kept.
   int shape_passes = 4;
+  /// Rounds of size-class correction per layout: target volumes are moved so that cells land
+  /// inside their size classes, then the weights are refitted (dimensionless, >= 0).
+  int correction_rounds = 3;
+  /// The search stops as soon as the objective, max over the sieves of |passing - target| with
+  /// the error at L/10 (t10) counted 4 times, is at most this (unit: mass % points); 0 = always
+  /// run every layout and round.
+  double target_error = 1.0;
   /// Number of cells the lumped fines region near the impact point is cut into (dimensionless, >= 1).
   int fines_cells = 4;
   /// Equal-mass entries the lumped fines mass is recorded as, at the target's quantiles below
