@@ -171,6 +171,7 @@ struct StudyOptions {
   std::string d_min = "0.25mm";
   std::string mesh = "ore";
   int seeds = 20;
+  fragmenter::FragmenterSettings settings;
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -185,7 +186,7 @@ std::vector<std::string> split(const std::string& s) {
 int run_study(const StudyOptions& o) {
   const double L = parse_quantity(o.size, Dimension::Length, "--size");
   if (!(L > 0)) throw InputError("--size: must be positive");
-  fragmenter::FragmenterSettings st;
+  fragmenter::FragmenterSettings st = o.settings;
   st.d_min = parse_quantity(o.d_min, Dimension::Length, "--d-min");
   if (!(st.d_min > 0 && st.d_min < L)) throw InputError("--d-min: must be in (0, size)");
   if (o.seeds < 1) throw InputError("--seeds: must be >= 1");
@@ -267,6 +268,11 @@ void add_fragment_study_command(CLI::App& app, int& exit_code) {
   c->add_option("--d-min", o->d_min, "Minimum fragment size")->capture_default_str();
   c->add_option("--mesh", o->mesh, "Parent shape")->capture_default_str();
   c->add_option("--seeds", o->seeds, "Seeds per case (1..n)")->capture_default_str();
+  c->add_option("--shape-passes", o->settings.shape_passes, "Layouts tried per parent")->capture_default_str();
+  c->add_option("--correction-rounds", o->settings.correction_rounds, "Size-class corrections per layout")
+      ->capture_default_str();
+  c->add_option("--target-error", o->settings.target_error, "Stop when the objective is within this (points)")
+      ->capture_default_str();
   c->callback([o, &exit_code] { exit_code = run_study(*o); });
 }
 

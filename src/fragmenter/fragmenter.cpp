@@ -378,12 +378,20 @@ double residual_norm(const Tessellation& t, const std::vector<double>& T) {
 // Damped Newton on the power weights (semi-discrete optimal transport): dV_i/dw_j = -A_ij/(2 d_ij)
 // for neighbours, dV_i/dw_i = sum_j A_ij/(2 d_ij). A step is accepted only if no cell empties and
 // the residual drops; otherwise it is halved.
+// `start`, if given, is the tessellation at the current seeds and weights (saves one pass).
 Tessellation fit_weights(const UnitParent& u, Layout& L, const FragmenterSettings& st, int& tessellations,
-                         bool extract_last) {
+                         bool extract_last, const Tessellation* start = nullptr) {
   const int n = static_cast<int>(L.seeds.size());
   const double abs_tol = st.volume_abs_tolerance * u.volume;
-  Tessellation t = tessellate(u, L.seeds, &L.w, false);
-  ++tessellations;
+  Tessellation t;
+  bool has_polys = false;  // whether t holds the cells' polyhedra
+  if (start) {
+    t = *start;
+    has_polys = true;
+  } else {
+    t = tessellate(u, L.seeds, &L.w, false);
+    ++tessellations;
+  }
   // An initial guess that empties a cell is shrunk toward the plain Voronoi diagram (never empty).
   for (int shrink = 0; t.empty > 0 && shrink < 4; ++shrink) {
     for (double& w : L.w) w *= shrink == 3 ? 0.0 : 0.25;
@@ -433,12 +441,13 @@ Tessellation fit_weights(const UnitParent& u, Layout& L, const FragmenterSetting
       if (t2.empty <= t.empty && residual_norm(t2, L.target) < (1.0 - 0.25 * alpha) * r0) {
         L.w = std::move(w2);
         t = std::move(t2);
+        has_polys = false;
         accepted = true;
       }
     }
     if (!accepted) break;
   }
-  if (extract_last) {
+  if (extract_last && !has_polys) {
     t = tessellate(u, L.seeds, &L.w, true);
     ++tessellations;
   }
@@ -646,7 +655,7 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
       }
       if (best_err <= st.target_error || round >= st.correction_rounds) break;
       correct_volumes(t, L, sizes, frag_cls, cls, sieve_unit, target_at, weight, u.volume);
-      t = fit_weights(u, L, st, out.stats.tessellations, true);
+      t = fit_weights(u, L, st, out.stats.tessellations, true, &t);
       err = unit_psd_error(t, L, sieve_unit, target_at, weight, d, sizes);
     }
     if (best_err <= st.target_error) break;

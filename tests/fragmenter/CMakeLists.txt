@@ -1,1 +1,2 @@
-# fragmenter tests: filled by the fragmenter issue
+breaksim_test(test_fragmenter test_fragmenter.cpp)
+target_link_libraries(test_fragmenter PRIVATE breaksim_fragmenter breaksim_scene)

@@ -1,0 +1,292 @@
+// Tests of the Voronoi fragmenter: conservation, convexity, tiling, closed-form inertia,
+// determinism, scale invariance, accuracy at extreme targets and input validation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/error.hpp"
+#include "fragmenter/fragmenter.hpp"
+#include "model/tavares.hpp"
+#include "scene/materials.hpp"
+#include "scene/mesh.hpp"
+
+namespace breaksim::fragmenter {
+namespace {
+
+constexpr double kL = 5.47e-3;      // the paper's size class (m)
+constexpr double kDminRatio = 0.25e-3 / 5.47e-3;
+
+const model::Material& copper() {
+  static const model::Material m = scene::load_material("copper_ore");
+  return m;
+}
+
+const ConvexPolyhedron& ore_shape() {
+  static const ConvexPolyhedron s = scene::load_shape("ore").shape;
+  return s;
+}
+
+FragmentRequest request(double L, double t10, std::uint64_t seed) {
+  return FragmentRequest{scene::scaled_to_sieve_size(ore_shape(), L), copper().density,
+                         model::progeny_distribution(copper(), L, t10), std::nullopt, seed};
+}
+
+FragmenterSettings settings(double L) {
+  FragmenterSettings st;
+  st.d_min = kDminRatio * L;
+  return st;
+}
+
+bool inside(const ConvexPolyhedron& p, const Vec3& x, double tol) {
+  for (size_t f = 0; f < p.faces.size(); ++f) {
+    Vec3 n;
+    double d;
+    face_plane(p, f, n, d);
+    if (n.dot(x) - d > tol) return false;
+  }
+  return true;
+}
+
+std::vector<Vec3> points_inside(const ConvexPolyhedron& p, int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Vec3 lo, hi;
+  bounds(p, lo, hi);
+  std::vector<Vec3> pts;
+  while (static_cast<int>(pts.size()) < n) {
+    const Vec3 x(lo.x() + (hi.x() - lo.x()) * u(rng), lo.y() + (hi.y() - lo.y()) * u(rng), lo.z() + (hi.z() - lo.z()) * u(rng));
+    if (inside(p, x, -1e-9 * kL)) pts.push_back(x);
+  }
+  return pts;
+}
+
+// One run shared by several tests (the paper's median-energy case, t10 = t10(445.3 J/kg)).
+const FragmentResult& median_run() {
+  static const FragmentResult r = fragment(request(kL, model::t10(copper(), kL, 445.3), 3), settings(kL));
+  return r;
+}
+
+TEST(Fragmenter, VolumeAndMassAreConserved) {
+  const FragmentResult& r = median_run();
+  ASSERT_GT(r.fragments.size(), 10u);
+  const double V = mass_properties(request(kL, 3, 3).parent).volume;
+  EXPECT_NEAR(r.parent_volume, V, 1e-15 * V);
+  double sum = 0.0, mass = 0.0;
+  for (const Fragment& f : r.fragments) {
+    sum += f.volume;
+    mass += f.mass;
+    EXPECT_DOUBLE_EQ(f.mass, copper().density * f.volume);
+  }
+  EXPECT_LE(std::abs(sum + r.fines.volume - V), 1e-12 * V);
+  EXPECT_LE(std::abs(mass + r.fines.mass - r.parent_mass), 1e-12 * r.parent_mass);
+  double fines = 0.0;
+  for (double m : r.fines.masses) fines += m;
+  EXPECT_NEAR(fines, r.fines.mass, 1e-9 * r.fines.mass);
+  EXPECT_GT(r.fines.mass, 0.0);
+  EXPECT_EQ(r.fines.sizes.size(), r.fines.masses.size());
+  for (double s : r.fines.sizes) EXPECT_LT(s, 0.25e-3);
+}
+
+TEST(Fragmenter, FragmentsAreConvexWithExactProperties) {
+  const FragmentResult& r = median_run();
+  for (const Fragment& f : r.fragments) {
+    EXPECT_EQ(check_convex_polyhedron(f.cell), "");
+    EXPECT_GT(f.volume, 0.0);
+    const MassProperties mp = mass_properties(f.cell);
+    EXPECT_DOUBLE_EQ(f.volume, mp.volume);
+    EXPECT_TRUE(f.centroid.isApprox(mp.centroid, 1e-12));
+    EXPECT_TRUE(f.inertia.isApprox(copper().density * mp.inertia_per_density, 1e-12));
+    EXPECT_DOUBLE_EQ(f.sieve_size, sieve_size(f.cell));
+    EXPECT_GE(f.sieve_size, 0.25e-3);
+    EXPECT_TRUE(inside(request(kL, 3, 3).parent, f.centroid, 0.0));
+  }
+}
+
+TEST(Fragmenter, FragmentsDoNotOverlapAndCellsTileTheParent) {
+  const FragmentResult& r = median_run();
+  const ConvexPolyhedron parent = request(kL, 3, 3).parent;
+  const std::vector<Vec3> pts = points_inside(parent, 4000, 11);
+  const double tol = 1e-12 * kL;
+  int in_none = 0;
+  for (const Vec3& x : pts) {
+    int n = 0;
+    for (const Fragment& f : r.fragments) n += inside(f.cell, x, -tol) ? 1 : 0;
+    EXPECT_LE(n, 1);
+    in_none += n == 0 ? 1 : 0;
+  }
+  // Points in no fragment are in the fines (binomial, 5 sigma).
+  const double pf = r.fines.volume / r.parent_volume, N = static_cast<double>(pts.size());
+  EXPECT_NEAR(in_none, pf * N, 5 * std::sqrt(N * pf * (1 - pf)) + 2);
+
+  // The plain Voronoi cells of the same seeds tile the parent: each point in exactly one cell.
+  const std::vector<ConvexPolyhedron> cells = voronoi_cells(parent, r.seeds);
+  ASSERT_EQ(cells.size(), r.seeds.size());
+  double sum = 0.0;
+  for (const ConvexPolyhedron& c : cells) {
+    ASSERT_EQ(check_convex_polyhedron(c), "");
+    sum += mass_properties(c).volume;
+  }
+  EXPECT_NEAR(sum, r.parent_volume, 1e-12 * r.parent_volume);
+  for (size_t k = 0; k < 1000; ++k) {
+    int n = 0;
+    for (const ConvexPolyhedron& c : cells) n += inside(c, pts[k], 1e-12 * kL) ? 1 : 0;
+    EXPECT_EQ(n, 1);
+  }
+}
+
+TEST(Fragmenter, CubeCellInertiaMatchesClosedForm) {
+  const double a = 0.02;  // cube edge (m)
+  const ConvexPolyhedron cube = make_box(Vec3::Constant(a / 2));
+  std::vector<Vec3> seeds;
+  for (int i = 0; i < 8; ++i) seeds.emplace_back((i & 1 ? 1 : -1) * a / 4, (i & 2 ? 1 : -1) * a / 4, (i & 4 ? 1 : -1) * a / 4);
+  const std::vector<ConvexPolyhedron> cells = voronoi_cells(cube, seeds);
+  const double h = a / 2, V = h * h * h;
+  for (size_t i = 0; i < cells.size(); ++i) {
+    const MassProperties mp = mass_properties(cells[i]);
+    EXPECT_NEAR(mp.volume, V, 1e-12 * V);
+    EXPECT_TRUE(mp.centroid.isApprox(seeds[i], 1e-10));
+    const Mat3 I = V * h * h / 6.0 * Mat3::Identity();  // solid cube about its centre, per density
+    EXPECT_TRUE(mp.inertia_per_density.isApprox(I, 1e-10)) << mp.inertia_per_density;
+    // (no sieve-size check: a cube's inertia is isotropic, so its principal box is not defined)
+  }
+  // A single seed: the cell is the cube itself.
+  const auto one = voronoi_cells(cube, {Vec3(0.001, -0.002, 0.003)});
+  EXPECT_NEAR(mass_properties(one[0]).volume, a * a * a, 1e-12 * a * a * a);
+}
+
+TEST(Fragmenter, SameSeedGivesIdenticalFragments) {
+  const FragmentRequest rq = request(kL, 4.0, 42);
+  const FragmentResult a = fragment(rq, settings(kL)), b = fragment(rq, settings(kL));
+  ASSERT_EQ(a.fragments.size(), b.fragments.size());
+  for (size_t i = 0; i < a.fragments.size(); ++i) {
+    ASSERT_EQ(a.fragments[i].cell.vertices.size(), b.fragments[i].cell.vertices.size());
+    for (size_t k = 0; k < a.fragments[i].cell.vertices.size(); ++k) {
+      EXPECT_EQ(a.fragments[i].cell.vertices[k], b.fragments[i].cell.vertices[k]);
+    }
+    EXPECT_EQ(a.fragments[i].cell.faces, b.fragments[i].cell.faces);
+    EXPECT_EQ(a.fragments[i].volume, b.fragments[i].volume);
+  }
+  EXPECT_EQ(a.fines.masses, b.fines.masses);
+  const FragmentResult c = fragment(request(kL, 4.0, 43), settings(kL));
+  EXPECT_FALSE(c.fragments.size() == a.fragments.size() && c.fragments[0].volume == a.fragments[0].volume);
+}
+
+TEST(Fragmenter, ParentsFrom10MicronsTo1MetreGiveTheSameRelativeResult) {
+  const double sizes[] = {1e-5, kL, 1.0};
+  std::vector<FragmentResult> r;
+  for (double L : sizes) r.push_back(fragment(request(L, 3.0, 5), settings(L)));
+  for (size_t k = 1; k < r.size(); ++k) {
+    ASSERT_EQ(r[k].fragments.size(), r[0].fragments.size()) << sizes[k];
+    const double s0 = sizes[0], sk = sizes[k];
+    for (size_t i = 0; i < r[0].fragments.size(); ++i) {
+      EXPECT_NEAR(r[k].fragments[i].volume / (sk * sk * sk), r[0].fragments[i].volume / (s0 * s0 * s0),
+                  1e-6 * r[0].fragments[i].volume / (s0 * s0 * s0));
+      EXPECT_NEAR(r[k].fragments[i].sieve_size / sk, r[0].fragments[i].sieve_size / s0, 1e-6);
+    }
+    EXPECT_NEAR(r[k].fines.mass / r[k].parent_mass, r[0].fines.mass / r[0].parent_mass, 1e-6);
+    const double Vk = r[k].parent_volume;
+    double sum = r[k].fines.volume;
+    for (const Fragment& f : r[k].fragments) sum += f.volume;
+    EXPECT_LE(std::abs(sum - Vk), 1e-12 * Vk);
+  }
+}
+
+// Mean over a few seeds of the max sieve error, and the mean t10 error (points).
+void expect_accuracy(double t10, int seeds) {
+  double e = 0.0, te = 0.0;
+  for (int s = 1; s <= seeds; ++s) {
+    const FragmentRequest rq = request(kL, t10, static_cast<std::uint64_t>(s));
+    const FragmentResult r = fragment(rq, settings(kL));
+    const PsdComparison c = compare_psd(r, rq.target, 0.25e-3);
+    EXPECT_NEAR(c.t10_target, t10, 1e-6);
+    e += c.max_error;
+    te += std::abs(c.t10 - c.t10_target);
+  }
+  EXPECT_LE(e / seeds, 2.0) << "t10 = " << t10;
+  EXPECT_LE(te / seeds, 0.5) << "t10 = " << t10;
+}
+
+TEST(Fragmenter, ExtremeTargetT10OnePercent) { expect_accuracy(1.0, 3); }
+TEST(Fragmenter, ExtremeTargetT10SixtyPercent) { expect_accuracy(60.0, 1); }
+
+TEST(Fragmenter, InvalidInputIsRejectedBeforeVoro) {
+  const FragmentRequest good = request(kL, 3.0, 1);
+  const FragmenterSettings st = settings(kL);
+  {
+    FragmentRequest rq = good;
+    rq.density = 0.0;
+    EXPECT_THROW(fragment(rq, st), InputError);
+  }
+  {
+    FragmenterSettings s2 = st;
+    s2.d_min = kL;
+    EXPECT_THROW(fragment(good, s2), InputError);
+    s2.d_min = -1.0;
+    EXPECT_THROW(fragment(good, s2), InputError);
+    s2 = st;
+    s2.max_cells = 1;
+    EXPECT_THROW(fragment(good, s2), InputError);
+  }
+  {
+    FragmentRequest rq = good;  // dented: not convex
+    rq.parent = make_box(Vec3::Constant(kL / 2));
+    rq.parent.vertices[0] *= 0.2;
+    EXPECT_THROW(fragment(rq, st), InputError);
+  }
+  {
+    FragmentRequest rq = good;  // open surface
+    rq.parent = make_box(Vec3::Constant(kL / 2));
+    rq.parent.faces.pop_back();
+    EXPECT_THROW(fragment(rq, st), InputError);
+  }
+  {
+    FragmentRequest rq = good;  // zero volume
+    rq.parent = make_box(Vec3(kL / 2, kL / 2, 0.0));
+    EXPECT_THROW(fragment(rq, st), InputError);
+  }
+  {
+    FragmentRequest rq = good;  // a target coarser than the parent
+    rq.target = model::progeny_distribution(copper(), 2 * kL, 3.0);
+    EXPECT_THROW(fragment(rq, st), InputError);
+  }
+  {
+    FragmentRequest rq = good;
+    rq.impact_point = Vec3(std::nan(""), 0, 0);
+    EXPECT_THROW(fragment(rq, st), InputError);
+    rq.impact_point = Vec3(10 * kL, 0, 0);
+    EXPECT_THROW(fragment(rq, st), InputError);
+  }
+  // A non-monotone table is rejected by the distribution itself.
+  EXPECT_THROW(SizeDistribution({1e-3, 2e-3, 3e-3}, {50.0, 40.0, 100.0}), InputError);
+  // Seeds outside, on the surface, duplicated, or too many: never reach Voro++.
+  const ConvexPolyhedron cube = make_box(Vec3::Constant(0.5));
+  EXPECT_THROW(voronoi_cells(cube, {Vec3(0.7, 0, 0)}), InputError);
+  EXPECT_THROW(voronoi_cells(cube, {Vec3(0.5, 0, 0)}), InputError);
+  EXPECT_THROW(voronoi_cells(cube, {Vec3(0.1, 0, 0), Vec3(0.1, 1e-9, 0)}), InputError);
+  EXPECT_THROW(voronoi_cells(cube, {}), InputError);
+  EXPECT_THROW(voronoi_cells(cube, std::vector<Vec3>(300000, Vec3::Zero())), InputError);
+}
+
+TEST(Fragmenter, ImpactPointRefinesNearbyFragments) {
+  FragmentRequest rq = request(kL, 5.0, 9);
+  Vec3 lo, hi;
+  bounds(rq.parent, lo, hi);
+  rq.impact_point = Vec3(hi.x(), 0.0, 0.0);
+  const FragmentResult r = fragment(rq, settings(kL));
+  // Mass-weighted distance to the impact grows with fragment size: the smallest third of the
+  // fragments lies closer to the impact than the largest third.
+  std::vector<std::pair<double, double>> sd;
+  for (const Fragment& f : r.fragments) sd.emplace_back(f.sieve_size, (f.centroid - *rq.impact_point).norm());
+  std::sort(sd.begin(), sd.end());
+  const size_t n = sd.size() / 3;
+  double near = 0, far = 0;
+  for (size_t i = 0; i < n; ++i) {
+    near += sd[i].second;
+    far += sd[sd.size() - 1 - i].second;
+  }
+  EXPECT_LT(near, far);
+}
+
+}  // namespace
+}  // namespace breaksim::fragmenter
