@@ -37,7 +37,7 @@ struct FragmenterSettings {
   /// The search stops as soon as the objective, max over the sieves of |passing - target| with
   /// the error at L/10 (t10) counted 4 times, is at most this (unit: mass % points); 0 = always
   /// run every layout and round.
-  double target_error = 1.0;
+  double target_error = 1.5;
   /// Number of cells the lumped fines region near the impact point is cut into (dimensionless, >= 1).
   int fines_cells = 4;
   /// Equal-mass entries the lumped fines mass is recorded as, at the target's quantiles below

@@ -208,7 +208,7 @@ void expect_accuracy(double t10, int seeds) {
 }
 
 TEST(Fragmenter, ExtremeTargetT10OnePercent) { expect_accuracy(1.0, 3); }
-TEST(Fragmenter, ExtremeTargetT10SixtyPercent) { expect_accuracy(60.0, 1); }
+TEST(Fragmenter, ExtremeTargetT10SixtyPercent) { expect_accuracy(60.0, 3); }
 
 TEST(Fragmenter, InvalidInputIsRejectedBeforeVoro) {
   const FragmentRequest good = request(kL, 3.0, 1);
