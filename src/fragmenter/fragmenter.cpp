@@ -109,7 +109,6 @@ struct CellData {
   double volume = 0.0;      // Voro++ volume, unit coordinates; 0 = empty cell
   std::vector<int> nbr;     // neighbour id per face (>= 0: another cell; < 0: parent face)
   std::vector<double> area; // area per face
-  Vec3 centroid = Vec3::Zero();  // absolute, unit coordinates
   ConvexPolyhedron poly;    // unit coordinates, filled when extracting
 };
 
@@ -160,9 +159,6 @@ Tessellation tessellate(const UnitParent& u, const std::vector<Vec3>& seeds, con
       }
       c.neighbors(cd.nbr);
       c.face_areas(cd.area);
-      double cx, cy, cz;
-      c.centroid(cx, cy, cz);
-      cd.centroid = s + Vec3(cx, cy, cz);
       if (extract) {
         c.vertices(x, y, z, verts);
         c.face_vertices(fverts);
