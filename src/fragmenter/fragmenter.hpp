@@ -26,7 +26,7 @@ struct FragmenterSettings {
   double volume_tolerance = 5e-2;
   /// Absolute volume tolerance of the fit, as a fraction of the parent volume (dimensionless).
   double volume_abs_tolerance = 1e-5;
-  /// Newton iterations of the weight fit per pass (dimensionless).
+  /// Newton iterations per weight fit (dimensionless, >= 0).
   int max_newton_iterations = 12;
   /// Layouts tried (dimensionless, >= 1): the first with an assumed volume / size^3 of a cell,
   /// the others with the one measured per size class on the first; the best sieve match is kept.
@@ -59,7 +59,7 @@ struct Fragment {
 ///
 /// Two kinds of entries: (1) cells cut as fragments that came out below d_min: their real sieve
 /// size and exact mass; (2) the lumped fines region (cells near the impact point cut only to
-/// carry the target's mass below d_min): its mass is split into `lumped_classes` equal-mass
+/// carry the target's mass below d_min): its mass is split into `fines_classes` equal-mass
 /// entries whose sizes are *nominal*, the target's quantiles below d_min, not cell sizes.
 /// `volume` = parent volume - sum of fragment volumes, so it also carries Voro++'s round-off.
 struct Fines {
@@ -79,6 +79,7 @@ struct FragmentStats {
   double max_volume_error = 0.0;   ///< max |V - V_target| / V_target over fragment cells (dimensionless)
 };
 
+/// Result of one fragmentation (SI units, parent frame).
 struct FragmentResult {
   std::vector<Fragment> fragments;
   Fines fines;
