@@ -6,6 +6,7 @@
 #include "cli/cli_common.hpp"
 #include "cli/cmd_drop.hpp"
 #include "cli/cmd_model.hpp"
+#include "cli/cmd_fragment.hpp"
 #include "core/error.hpp"
 
 int main(int argc, char** argv) {
@@ -14,6 +15,8 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   breaksim::cli::add_model_command(app, exit_code);
   breaksim::cli::add_drop_command(app, exit_code);
+  breaksim::cli::add_fragment_command(app, exit_code);
+  breaksim::cli::add_fragment_study_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
