@@ -23,7 +23,7 @@ const Setup& setup() {
   static const Setup s = [] {
     const double L = 5.47e-3;
     const model::Material m = scene::load_material("copper_ore");
-    fragmenter::FragmentRequest rq{scene::scaled_to_sieve_size(scene::load_shape("ore").shape, L), m.density,
+    fragmenter::FragmentRequest rq{scaled_to_sieve_size(scene::load_shape("ore").shape, L), m.density,
                                    model::progeny_distribution(m, L, model::t10(m, L, 445.3)), std::nullopt, 1};
     fragmenter::FragmenterSettings st;
     st.d_min = 0.25e-3;

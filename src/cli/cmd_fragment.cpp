@@ -65,7 +65,7 @@ Setup make_setup(const FragmentOptions& o) {
   }
   const scene::LoadedShape shape = scene::load_shape(o.mesh);
   if (!shape.warning.empty()) std::cerr << "breaksim: warning: " << shape.warning << "\n";
-  s.parent = scene::scaled_to_sieve_size(shape.shape, s.L);
+  s.parent = scaled_to_sieve_size(shape.shape, s.L);
   return s;
 }
 
@@ -191,7 +191,7 @@ int run_study(const StudyOptions& o) {
   if (!(st.d_min > 0 && st.d_min < L)) throw InputError("--d-min: must be in (0, size)");
   if (o.seeds < 1) throw InputError("--seeds: must be >= 1");
   const scene::LoadedShape shape = scene::load_shape(o.mesh);
-  const ConvexPolyhedron parent = scene::scaled_to_sieve_size(shape.shape, L);
+  const ConvexPolyhedron parent = scaled_to_sieve_size(shape.shape, L);
 
   struct Case {
     model::Material mat;

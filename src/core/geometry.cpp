@@ -61,18 +61,52 @@ PrincipalFrame principal_frame(const Mat3& inertia) {
   return f;
 }
 
-Vec3 principal_box_extents(const ConvexPolyhedron& p) {
-  const MassProperties mp = mass_properties(p);
-  const PrincipalFrame f = principal_frame(mp.inertia_per_density);
+namespace {
+// Extents of p along the columns of the orthonormal frame R, and the box volume.
+Vec3 extents_in(const ConvexPolyhedron& p, const Mat3& R) {
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
   for (const Vec3& v : p.vertices) {
-    const Vec3 q = f.axes.transpose() * (v - mp.centroid);
+    const Vec3 q = R.transpose() * v;
     lo = lo.cwiseMin(q);
     hi = hi.cwiseMax(q);
   }
-  Vec3 e = hi - lo;
-  std::sort(e.data(), e.data() + 3, std::greater<double>());
-  return e;
+  return hi - lo;
+}
+}  // namespace
+
+Vec3 principal_box_extents(const ConvexPolyhedron& p) {
+  // Candidate boxes: the principal frame of inertia, and every frame with one axis along a face
+  // normal and one along an edge of that face. The smallest of them is the body's box (exact for
+  // boxes and cubes, whose isotropic inertia leaves the principal axes arbitrary).
+  const MassProperties mp = mass_properties(p);
+  Mat3 best_R = principal_frame(mp.inertia_per_density).axes;
+  Vec3 best = extents_in(p, best_R);
+  double best_volume = best.prod();
+  for (size_t f = 0; f < p.faces.size(); ++f) {
+    Vec3 n;
+    double d;
+    face_plane(p, f, n, d);
+    if (!n.allFinite()) continue;
+    const auto& face = p.faces[f];
+    for (size_t k = 0; k < face.size(); ++k) {
+      Vec3 e = p.vertices[face[(k + 1) % face.size()]] - p.vertices[face[k]];
+      e -= e.dot(n) * n;
+      if (!(e.norm() > 0)) continue;
+      e.normalize();
+      Mat3 R;
+      R.col(0) = n;
+      R.col(1) = e;
+      R.col(2) = n.cross(e);
+      const Vec3 x = extents_in(p, R);
+      if (x.prod() < best_volume * (1 - 1e-12)) {
+        best_volume = x.prod();
+        best = x;
+        best_R = R;
+      }
+    }
+  }
+  std::sort(best.data(), best.data() + 3, std::greater<double>());
+  return best;
 }
 
 double sieve_size(const ConvexPolyhedron& p) { return principal_box_extents(p)[1]; }

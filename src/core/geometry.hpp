@@ -37,12 +37,14 @@ struct PrincipalFrame {
 /// Eigen-decomposition of an inertia tensor, deterministic axis signs.
 PrincipalFrame principal_frame(const Mat3& inertia);
 
-/// Extents (unit: m) of the box aligned with the principal axes of inertia, sorted descending.
+/// Extents (unit: m), sorted descending, of the body's box: the smallest-volume box among the
+/// box aligned with the principal axes of inertia and the boxes aligned with a face normal and
+/// one edge of that face (an approximation of the minimal bounding box, exact for boxes).
 Vec3 principal_box_extents(const ConvexPolyhedron& p);
 
 /// The project's one definition of particle size ("sieve size", unit: m): the second-largest
-/// extent of the body's box aligned with its principal axes of inertia. A body of this size
-/// passes a square sieve aperture of about that size; a cube of edge a has sieve size a.
+/// extent of the body's box (principal_box_extents). A body of this size passes a square sieve
+/// aperture of about that size; a cube of edge a has sieve size a, at any orientation.
 double sieve_size(const ConvexPolyhedron& p);
 
 /// `shape` translated to its centroid and scaled so that its sieve size is `size` (unit: m).

@@ -1,2 +1,2 @@
-add_library(breaksim_sim STATIC convex_hull.cpp)
-target_link_libraries(breaksim_sim PUBLIC breaksim_model PRIVATE PkgConfig::BULLET)
+add_library(breaksim_sim STATIC convex_hull.cpp lane.cpp drop.cpp)
+target_link_libraries(breaksim_sim PUBLIC breaksim_model breaksim_fragmenter Threads::Threads PRIVATE PkgConfig::BULLET)

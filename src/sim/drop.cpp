@@ -69,11 +69,13 @@ DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<Con
     }
   };
   snap();
+  // Kinetic energy at impact: the start state plus the work of gravity over the gap.
+  const double ke_impact = lane.kinetic_energy() + lane.initial_mass() * g * gap;
   while (lane.time() < spec.time_limit) {
     double max_dt = spec.time_limit - lane.time();
     if (snapshots && spec.snapshot_interval > 0) max_dt = std::min(max_dt, next_snap - lane.time());
     if (out.first_impact_time >= 0 && spec.after > 0) max_dt = std::min(max_dt, out.first_impact_time + spec.after - lane.time());
-    if (max_dt <= 0) max_dt = 1e-12;
+    if (max_dt < 1e-3 * spec.settings.min_time_step) break;  // at the time limit
     lane.step(max_dt);
     out.max_bodies = std::max(out.max_bodies, static_cast<int>(lane.bodies().size()));
     snap();
@@ -85,7 +87,12 @@ DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<Con
       out.t10_target = e.t10_a;
     }
     if (out.first_impact_time >= 0) {
-      if (spec.stop_after_first_impact) break;
+      if (spec.stop_after_first_impact) {
+        // Broken: the progeny is collected as spawned. Unbroken: at the end of its first contact,
+        // where its rebound is measured.
+        if (out.broken || lane.bodies_in_contact() == 0 || lane.quiescent()) break;
+        continue;
+      }
       if (spec.after > 0) {
         if (lane.time() >= out.first_impact_time + spec.after * (1 - 1e-12)) break;
       } else if (lane.quiescent()) {
@@ -94,6 +101,7 @@ DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<Con
     }
   }
   out.end_time = lane.time();
+  if (!out.broken && ke_impact > 0) out.rebound_energy_ratio = lane.kinetic_energy() / ke_impact;
   out.steps = lane.steps();
   out.events = static_cast<int>(lane.events().size());
   for (const BodyView& b : lane.bodies()) {

@@ -60,6 +60,8 @@ struct DropParticle {
   std::vector<double> progeny_sizes, progeny_masses;  ///< fragments at the end (unit: m, kg)
   std::vector<double> fines_sizes, fines_masses;      ///< fines (unit: m, kg)
   double first_impact_time = -1;       ///< (unit: s)
+  /// Unbroken particles: kinetic energy at the end of the run / at impact (dimensionless).
+  double rebound_energy_ratio = 0;
   double end_time = 0;                 ///< (unit: s)
   std::uint64_t steps = 0;
   std::uint64_t state_hash = 0;

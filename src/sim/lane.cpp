@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -164,6 +165,8 @@ struct Lane::Impl {
     b->shape = std::make_unique<btConvexHullShape>();
     for (const Vec3& v : hull.vertices) b->shape->addPoint(vec_bt(v * units::kLength), false);
     b->shape->recalcLocalAabb();
+    // With polyhedral features Bullet clips the raw hulls against each other: the margin only
+    // widens the detection band, it does not inflate the contact surface.
     b->shape->setMargin(units::length_to_sim(s.margin_fraction * b->size));
     b->shape->initializePolyhedralFeatures();
     const Vec3 I = units::inertia_to_sim(1.0) * b->inertia_diag;
@@ -488,8 +491,9 @@ struct Lane::Impl {
   }
 
   double step(double max_dt) {
-    const double dt = choose_dt(max_dt);
-    if (dt < s.min_time_step) {
+    const double dt_motion = choose_dt(INFINITY);
+    const double dt = std::min(dt_motion, max_dt);
+    if (dt_motion < s.min_time_step) {
       std::ostringstream m;
       m << "time step " << dt << " s fell below min_time_step at t = " << t << " s";
       throw std::runtime_error(m.str());
@@ -547,6 +551,19 @@ int Lane::add(const InitialBody& ib) {
   return b.id;
 }
 
+void Lane::relaunch(int id, const Vec3& position, const Vec3& velocity) {
+  Impl::Body* b = impl_->find(id);
+  if (!b || b->ballistic) throw std::invalid_argument("relaunch: no such body in the world");
+  btTransform tf = b->rb->getWorldTransform();
+  tf.setOrigin(vec_bt(position * units::kLength));
+  b->rb->setWorldTransform(tf);
+  b->rb->setLinearVelocity(vec_bt(velocity * units::kVelocity));
+  b->rb->setAngularVelocity(btVector3(0, 0, 0));
+  b->rb->activate(true);
+  b->rest_time = 0;
+  impl_->last_energy = NAN;  // a scripted change of state is not energy created
+}
+
 double Lane::step(double max_dt) { return impl_->step(max_dt); }
 double Lane::time() const { return impl_->t; }
 std::uint64_t Lane::steps() const { return impl_->nsteps; }
@@ -557,6 +574,11 @@ double Lane::body_mass() const { return impl_->body_mass(); }
 double Lane::initial_mass() const { return impl_->initial_mass; }
 double Lane::max_mass_error() const { return impl_->max_mass_error; }
 double Lane::mechanical_energy() const { return impl_->mechanical_energy(); }
+double Lane::kinetic_energy() const {
+  double e = 0;
+  for (const auto& b : impl_->bodies) e += impl_->kinetic_energy(*b);
+  return e;
+}
 double Lane::energy_created() const { return impl_->energy_created; }
 double Lane::replacement_energy_created() const { return impl_->replacement_created; }
 int Lane::broken_count() const { return impl_->broken; }

@@ -82,6 +82,10 @@ public:
   /// Adds a particle; returns its id. Throws InputError for a non-convex shape.
   int add(const InitialBody& body);
 
+  /// Moves an awake body's centroid to `position` (unit: m) with `velocity` (unit: m/s) and no
+  /// spin, keeping its orientation: scripted repeated loadings (tests, studies).
+  void relaunch(int id, const Vec3& position, const Vec3& velocity);
+
   /// Advances one adaptive step (at most `max_dt`, unit: s); returns the step taken (unit: s).
   /// Throws std::runtime_error if a state becomes NaN or the step falls below min_time_step.
   double step(double max_dt);
@@ -98,6 +102,8 @@ public:
   double max_mass_error() const;
   /// Mechanical energy of bodies: kinetic + gravitational potential (z = 0 at the anvil top) (unit: J).
   double mechanical_energy() const;
+  /// Kinetic energy of the bodies, translation and rotation (unit: J).
+  double kinetic_energy() const;
   /// Sum of the positive step-to-step increases of (mechanical energy + energy carried off by
   /// fines): energy the integration created (unit: J).
   double energy_created() const;

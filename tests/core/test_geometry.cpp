@@ -30,6 +30,16 @@ TEST(Geometry, SieveSizeOfBoxIsMiddleEdge) {
   EXPECT_NEAR(e[2], 1.0, 1e-9);
 }
 
+TEST(Geometry, SieveSizeOfACubeAtAnyOrientation) {
+  // A cube's inertia is isotropic: its principal axes are arbitrary, its box is not.
+  for (double angle : {0.0, 0.3, 0.9, 2.1}) {
+    const Mat3 R = Eigen::AngleAxisd(angle, Vec3(1, -2, 0.7).normalized()).toRotationMatrix();
+    const auto p = transformed(make_box(Vec3::Constant(5e-3)), R, Vec3(0.1, 0, 0));
+    EXPECT_NEAR(sieve_size(p), 10e-3, 1e-12) << angle;
+    EXPECT_NEAR(principal_box_extents(p)[0], 10e-3, 1e-12) << angle;
+  }
+}
+
 TEST(Geometry, ConvexityCheck) {
   auto b = make_box(Vec3(1, 1, 1));
   EXPECT_EQ(check_convex_polyhedron(b), "");

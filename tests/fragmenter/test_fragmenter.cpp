@@ -28,7 +28,7 @@ const ConvexPolyhedron& ore_shape() {
 }
 
 FragmentRequest request(double L, double t10, std::uint64_t seed) {
-  return FragmentRequest{scene::scaled_to_sieve_size(ore_shape(), L), copper().density,
+  return FragmentRequest{scaled_to_sieve_size(ore_shape(), L), copper().density,
                          model::progeny_distribution(copper(), L, t10), std::nullopt, seed};
 }
 

@@ -46,18 +46,29 @@ TEST(ClosedForms, FreeFall) {
 }
 
 TEST(ClosedForms, FaceOnDropAbsorbsHalfVSquared) {
-  for (double v : {1.0, 10.0, 29.84}) {
+  for (double v : {2.0, 10.0, 29.84}) {
     SimSettings s;
     Lane lane(copper(), s, 1);
     lane.add(cube_at(Vec3(0, 0, kA / 2 + 1e-5), Vec3(0, 0, -v)));
     while (lane.events().empty() && lane.time() < 1e-3) lane.step(1.0);
     ASSERT_FALSE(lane.events().empty());
     const ContactEvent& e = lane.events().front();
-    // The approach speed includes g over the 10 um gap: v^2 + 2 g h.
+    // The approach speed includes g over the 10 um gap: v^2 + 2 g h, up to the velocity one
+    // step of gravity adds (g dt, dt = 2 us): |dE| <= v g dt.
     const double vi2 = v * v + 2 * 9.81 * 1e-5;
-    EXPECT_NEAR(e.specific_energy_a, vi2 / 2, 1e-6 * vi2) << "v = " << v;
+    EXPECT_NEAR(e.specific_energy_a, vi2 / 2, 1e-9 * vi2 + v * 9.81 * 2e-6) << "v = " << v;
     EXPECT_EQ(e.body_b, -1);
   }
+}
+
+TEST(ClosedForms, EventsBelowTheMinimumSpecificEnergyAreIgnored) {
+  SimSettings s;
+  s.min_specific_energy = 1.0;
+  Lane lane(copper(), s, 1);
+  lane.add(cube_at(Vec3(0, 0, kA / 2 + 1e-5), Vec3(0, 0, -1.0)));  // 0.5 J/kg
+  while (lane.time() < 2e-4) lane.step(1.0);
+  EXPECT_TRUE(lane.events().empty());
+  EXPECT_EQ(lane.bodies()[0].absorbed_specific_energy, 0.0);
 }
 
 TEST(ClosedForms, RestitutionGivesKineticEnergyRatioESquared) {

@@ -1,0 +1,374 @@
+#include "cli/cmd_validate.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/drop_report.hpp"
+#include "cli/validation.hpp"
+#include "core/error.hpp"
+#include "core/output_dir.hpp"
+#include "core/units.hpp"
+#include "model/tavares.hpp"
+#include "report/plot.hpp"
+#include "scene/materials.hpp"
+#include "sim/lane.hpp"
+
+namespace breaksim::cli {
+namespace {
+
+struct ValidateOptions {
+  std::string materials = "copper_ore,limestone";
+  std::string energies, scene, out = "results/validate";
+  int particles = 48, threads = 0, energy_count = 16;
+  long long seed = 1;
+  bool repeated = false, follow = false;
+  std::string fractions = "0.3,0.5,0.7";
+  int max_impacts = 60;
+};
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> v;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (item.empty()) throw InputError("--materials: malformed list '" + s + "'");
+    v.push_back(item);
+  }
+  return v;
+}
+
+// Progress bar on a terminal only: current material and energy, drops done, time left.
+class Progress {
+public:
+  Progress(int total) : total_(total), tty_(isatty(STDERR_FILENO)), t0_(std::chrono::steady_clock::now()) {}
+  void update(const std::string& what, int done) {
+    if (!tty_) return;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    const double left = done > 0 ? el * (total_ - done) / done : 0;
+    const int w = 30, fill = total_ > 0 ? w * done / total_ : w;
+    std::cerr << "\r[" << std::string(fill, '#') << std::string(w - fill, '.') << "] " << done << "/" << total_ << " "
+              << what << ", " << static_cast<int>(left) << " s left   " << std::flush;
+  }
+  void finish() {
+    if (tty_) std::cerr << "\n";
+  }
+
+private:
+  int total_;
+  bool tty_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+nlohmann::ordered_json row_json(const EnergyRow& r) {
+  return {{"nominal_energy_J_per_kg", r.nominal_energy},
+          {"absorbed_energy_mean_J_per_kg", r.absorbed_mean},
+          {"absorbed_energy_sd_J_per_kg", r.absorbed_sd},
+          {"particles", r.particles},
+          {"broken", r.broken},
+          {"fraction_broken", r.fraction_broken},
+          {"ci95_low", r.ci95_low},
+          {"ci95_high", r.ci95_high},
+          {"model_P0_nominal", r.model_P0_nominal},
+          {"model_P0_absorbed", r.model_P0_absorbed},
+          {"model_inside_ci95", r.model_inside_ci},
+          {"t10", r.t10},
+          {"t10_resolved", r.t10_resolved},
+          {"model_t10", r.model_t10},
+          {"max_psd_error_points", r.max_psd_error_points},
+          {"mass_error_relative", r.mass_error_relative},
+          {"rebound_energy_ratio", r.rebound_energy_ratio},
+          {"steps", r.steps},
+          {"wall_seconds", r.wall_seconds}};
+}
+
+void write_plots(const std::filesystem::path& dir, const model::Material& mat, double L, const MaterialResult& res) {
+  using report::Chart;
+  using report::Series;
+  const std::string name = res.material;
+  // Breakage probability: model curve, simulated fractions with 95 % intervals.
+  Chart p;
+  p.title = name + ", " + std::to_string(L * 1e3).substr(0, 4) + " mm: breakage probability";
+  p.x_label = "specific impact energy (J/kg)";
+  p.y_label = "fraction broken";
+  p.log_x = true;
+  p.y_range = report::AxisRange{0.0, 1.0};
+  p.legend = report::LegendPosition::TopLeft;
+  Series model{"model P0(E)", {}, {}, {}, {}, Series::Line, 0};
+  const double e_lo = res.rows.front().nominal_energy * 0.5, e_hi = std::min(res.rows.back().nominal_energy * 1.2, model::emax(mat, L) * 0.999);
+  for (int k = 0; k <= 200; ++k) {
+    const double e = e_lo * std::pow(e_hi / e_lo, k / 200.0);
+    model.x.push_back(e);
+    model.y.push_back(model::breakage_probability(mat, L, e));
+  }
+  Series sim{"simulated, 95 % interval (vs nominal energy)", {}, {}, {}, {}, Series::Points, 3};
+  Series abs{"model at the absorbed energies", {}, {}, {}, {}, Series::Points, 2};
+  for (const EnergyRow& r : res.rows) {
+    sim.x.push_back(r.nominal_energy);
+    sim.y.push_back(r.fraction_broken);
+    sim.y_low.push_back(r.ci95_low);
+    sim.y_high.push_back(r.ci95_high);
+    abs.x.push_back(r.nominal_energy);
+    abs.y.push_back(r.model_P0_absorbed);
+  }
+  p.series = {model, abs, sim};
+  report::write_png(p, (dir / (name + "_probability.png")).string());
+
+  // t10 against energy.
+  Chart t;
+  t.title = name + ": t#d10#u of the progeny";
+  t.x_label = "specific impact energy (J/kg)";
+  t.y_label = "t#d10#u (mass % passing L/10)";
+  t.log_x = true;
+  t.legend = report::LegendPosition::TopLeft;
+  Series tm{"model t#d10#u at the nominal energy", {}, {}, {}, {}, Series::Line, 0};
+  for (size_t k = 0; k < model.x.size(); ++k) {
+    tm.x.push_back(model.x[k]);
+    tm.y.push_back(model::t10(mat, L, model.x[k]));
+  }
+  Series ts{"simulated: fragments + fines", {}, {}, {}, {}, Series::Points, 3};
+  Series tr{"simulated: fragments only", {}, {}, {}, {}, Series::Points, 1};
+  Series tb{"model at the breaking energies", {}, {}, {}, {}, Series::Points, 2};
+  for (const EnergyRow& r : res.rows) {
+    if (r.broken == 0) continue;
+    ts.x.push_back(r.nominal_energy);
+    ts.y.push_back(r.t10);
+    tr.x.push_back(r.nominal_energy);
+    tr.y.push_back(r.t10_resolved);
+    tb.x.push_back(r.nominal_energy);
+    tb.y.push_back(r.model_t10);
+  }
+  t.series = {tm};
+  if (!ts.x.empty()) t.series.insert(t.series.end(), {tb, ts, tr});
+  report::write_png(t, (dir / (name + "_t10.png")).string());
+
+  // Progeny size distributions at four energies with breakage (Figs. 5-6 of the paper).
+  std::vector<const EnergyRow*> broken;
+  for (const EnergyRow& r : res.rows)
+    if (r.broken > 0) broken.push_back(&r);
+  if (broken.empty()) return;
+  std::vector<Chart> panels;
+  for (int q = 0; q < 4; ++q) {
+    const EnergyRow& r = *broken[std::min(broken.size() - 1, q * (broken.size() - 1) / 3)];
+    Chart c;
+    std::ostringstream title;
+    title << name << ", " << std::setprecision(4) << r.nominal_energy << " J/kg (" << r.broken << " broken)";
+    c.title = title.str();
+    c.x_label = "size (mm)";
+    c.y_label = "cumulative mass % passing";
+    c.log_x = true;
+    c.log_y = true;
+    c.legend = report::LegendPosition::BottomRight;
+    Series m{"model", {}, {}, {}, {}, Series::Line, 0};
+    Series s{"simulated", {}, {}, {}, {}, Series::LinePoints, 3};
+    for (size_t k = 0; k < r.sieves.size(); ++k) {
+      if (r.model_passing[k] > 0) {
+        m.x.push_back(r.sieves[k] * 1e3);
+        m.y.push_back(r.model_passing[k]);
+      }
+      if (r.passing[k] > 0) {
+        s.x.push_back(r.sieves[k] * 1e3);
+        s.y.push_back(r.passing[k]);
+      }
+    }
+    c.series = {m, s};
+    panels.push_back(c);
+  }
+  report::write_png_grid(panels, 2, 2, (dir / (name + "_psd.png")).string());
+}
+
+std::string table_csv(const MaterialResult& res) {
+  std::ostringstream o;
+  o << std::setprecision(8);
+  o << "nominal_energy_J_per_kg,absorbed_mean_J_per_kg,absorbed_sd_J_per_kg,particles,broken,fraction_broken,ci95_low,"
+       "ci95_high,model_P0_nominal,model_P0_absorbed,model_inside_ci95,t10,t10_resolved,model_t10,max_psd_error_points,"
+       "mass_error_relative,rebound_energy_ratio,wall_seconds\n";
+  for (const EnergyRow& r : res.rows) {
+    o << r.nominal_energy << "," << r.absorbed_mean << "," << r.absorbed_sd << "," << r.particles << "," << r.broken << ","
+      << r.fraction_broken << "," << r.ci95_low << "," << r.ci95_high << "," << r.model_P0_nominal << ","
+      << r.model_P0_absorbed << "," << r.model_inside_ci << "," << r.t10 << "," << r.t10_resolved << "," << r.model_t10
+      << "," << r.max_psd_error_points << "," << r.mass_error_relative << "," << r.rebound_energy_ratio << ","
+      << r.wall_seconds << "\n";
+  }
+  return o.str();
+}
+
+// Repeated impacts at fixed fractions of E50 until breakage, against the damage law.
+int run_repeated(const ValidateOptions& o, const std::vector<model::Material>& mats, scene::DropScene base) {
+  StagedDir out(o.out);
+  std::vector<double> fractions = parse_quantity_list(o.fractions, Dimension::Dimensionless, "--fractions");
+  for (double f : fractions)
+    if (!(f > 0 && f < 1)) throw InputError("--fractions: each must be in (0, 1)");
+  nlohmann::ordered_json j;
+  j["mode"] = "repeated";
+  std::ostringstream csv;
+  csv << "material,fraction_of_E50,particle,fracture_energy_J_per_kg,absorbed_J_per_kg,impacts_simulated,impacts_model\n";
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const model::Material& mat : mats) {
+    for (double f : fractions) {
+      const double L = base.spec.size;
+      const double Ek = f * model::e50(mat, L);
+      const double v = std::sqrt(2 * Ek);
+      int agree = 0, n_broken = 0;
+      std::vector<int> hist_sim(o.max_impacts + 2, 0), hist_model(o.max_impacts + 2, 0);
+      for (int i = 0; i < o.particles; ++i) {
+        sim::SimSettings s = base.spec.settings;
+        s.gravity = 0;  // each impact is relaunched: the flight does not matter
+        sim::Lane lane(mat, s, static_cast<std::uint64_t>(o.seed) * 7919 + static_cast<std::uint64_t>(i), true, 0.05);
+        // The particle falls face-down so that each impact loads it with v^2/2.
+        sim::InitialBody b;
+        b.shape = transformed(scaled_to_sieve_size(base.spec.shape, L), Mat3::Identity(), Vec3::Zero());
+        double zmin = 1e300;
+        for (const Vec3& p : b.shape.vertices) zmin = std::min(zmin, p.z());
+        const Vec3 start(0, 0, 1e-3 * L - zmin);
+        b.shape = transformed(b.shape, Mat3::Identity(), Vec3(0, 0, 1e-3 * L - zmin));
+        b.velocity = Vec3(0, 0, -v);
+        b.size = L;
+        const int id = lane.add(b);
+        const Vec3 c0 = lane.bodies()[0].position;
+        const double E0 = lane.bodies()[0].initial_fracture_energy;
+        int impacts = 0;
+        double absorbed = 0;
+        while (lane.broken_count() == 0 && impacts < o.max_impacts) {
+          const size_t n = lane.events().size();
+          while (lane.events().size() == n && lane.time() < 1.0) lane.step(1.0);
+          if (lane.events().size() == n) break;
+          ++impacts;
+          absorbed = lane.events().back().specific_energy_a;
+          if (lane.broken_count()) break;
+          while (lane.bodies_in_contact() > 0) lane.step(1.0);
+          lane.relaunch(id, c0, Vec3(0, 0, -v));
+        }
+        // Model: the same fracture energy, the absorbed energy of the impacts.
+        int predicted = 0;
+        for (double En = E0; predicted < o.max_impacts;) {
+          ++predicted;
+          const model::ImpactOutcome r = model::apply_impact(mat.gamma, En, absorbed);
+          if (r.broke) break;
+          En = r.threshold;
+        }
+        const bool broke = lane.broken_count() > 0;
+        n_broken += broke;
+        agree += broke && impacts == predicted;
+        hist_sim[broke ? impacts : o.max_impacts + 1]++;
+        hist_model[predicted >= o.max_impacts ? o.max_impacts + 1 : predicted]++;
+        csv << mat.name << "," << f << "," << i << "," << E0 << "," << absorbed << "," << (broke ? impacts : -1) << ","
+            << (predicted >= o.max_impacts ? -1 : predicted) << "\n";
+      }
+      j["results"].push_back({{"material", mat.name},
+                              {"fraction_of_E50", f},
+                              {"impact_energy_J_per_kg", Ek},
+                              {"particles", o.particles},
+                              {"broken_within_max_impacts", n_broken},
+                              {"same_count_as_model", agree},
+                              {"histogram_simulated", hist_sim},
+                              {"histogram_model", hist_model}});
+      std::cerr << "repeated: " << mat.name << " at " << f << " E50: " << agree << "/" << o.particles
+                << " broke at the impact count the damage law predicts\n";
+    }
+  }
+  j["max_impacts"] = o.max_impacts;
+  j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_file_atomic(out.file("repeated.json"), j.dump(2) + "\n");
+  write_file_atomic(out.file("repeated.csv"), csv.str());
+  out.commit();
+  return 0;
+}
+
+int run(const ValidateOptions& o) {
+  if (o.particles < 1) throw InputError("--particles: must be at least 1");
+  if (o.energy_count < 1) throw InputError("--energy-count: must be at least 1");
+  scene::DropScene base = o.scene.empty() ? scene::default_drop_scene() : scene::load_drop_scene(o.scene);
+  base.spec.seed = static_cast<std::uint64_t>(o.seed);
+  base.spec.stop_after_first_impact = !o.follow;
+  std::vector<model::Material> mats;
+  for (const std::string& m : split(o.materials)) mats.push_back(scene::load_material(m));
+  if (o.repeated) return run_repeated(o, mats, base);
+
+  StagedDir out(o.out);  // validated before any simulation
+  std::vector<std::vector<double>> energies;
+  int total = 0;
+  for (const model::Material& m : mats) {
+    if (!o.energies.empty()) {
+      energies.push_back(parse_quantity_list(o.energies, Dimension::SpecificEnergy, "--energies"));
+      for (double e : energies.back()) {
+        if (!(e > 0 && e < model::emax(m, base.spec.size))) {
+          throw InputError("--energies: " + std::to_string(e) + " J/kg is outside (0, Emax) for " + m.name);
+        }
+      }
+    } else {
+      energies.push_back(validation_energies(m, base.spec.size, o.energy_count));
+    }
+    total += static_cast<int>(energies.back().size()) * o.particles;
+  }
+  Progress bar(total);
+  int done_before = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  nlohmann::ordered_json j;
+  j["setup"] = {{"size_m", base.spec.size}, {"shape", base.shape_name}, {"particles", o.particles},
+                {"seed", o.seed}, {"progeny_collected", o.follow ? "after the bodies come to rest" : "right after the first impact"}};
+  int inside = 0, rows_total = 0, t10_ok = 0, psd_ok = 0;
+  for (size_t m = 0; m < mats.size(); ++m) {
+    scene::DropScene sc = base;
+    sc.spec.material = mats[m];
+    auto prog = [&](const std::string& name, int k, int done, int) {
+      std::ostringstream what;
+      what << name << " energy " << k + 1 << "/" << energies[m].size();
+      bar.update(what.str(), done_before + k * o.particles + done);
+    };
+    const MaterialResult res = run_validation(sc, energies[m], o.particles, o.threads, prog);
+    done_before += static_cast<int>(energies[m].size()) * o.particles;
+    nlohmann::ordered_json mj = {{"material", res.material}, {"E50_J_per_kg", model::e50(mats[m], base.spec.size)}};
+    for (const EnergyRow& r : res.rows) {
+      mj["energies"].push_back(row_json(r));
+      ++rows_total;
+      inside += r.model_inside_ci;
+      t10_ok += r.broken == 0 || std::abs(r.t10 - r.model_t10) <= 0.5;
+      psd_ok += r.broken == 0 || r.max_psd_error_points <= 2.0;
+    }
+    j["materials"].push_back(mj);
+    write_file_atomic(out.file(res.material + ".csv"), table_csv(res));
+    write_plots(out.staging(), mats[m], base.spec.size, res);
+  }
+  bar.finish();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  j["targets"] = {{"energies", rows_total},
+                  {"model_inside_ci95", inside},
+                  {"t10_within_0.5_points", t10_ok},
+                  {"psd_within_2_points", psd_ok}};
+  j["wall_seconds"] = wall;
+  j["threads"] = o.threads;
+  j["settings"] = settings_json(base.spec.settings);
+  write_file_atomic(out.file("summary.json"), j.dump(2) + "\n");
+  out.commit();
+  std::cerr << "validate: " << inside << "/" << rows_total << " energies with the model inside the 95 % interval, t10 within 0.5 points at "
+            << t10_ok << ", PSD within 2 points at " << psd_ok << "; " << wall << " s wall; results in " << o.out << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void add_validate_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<ValidateOptions>();
+  CLI::App* c = app.add_subcommand("validate", "Reproduce the paper's drop test (2 materials x 16 energies) against the model");
+  c->add_option("--materials", o->materials, "Comma-separated materials")->capture_default_str();
+  c->add_option("--energies", o->energies, "Comma-separated nominal energies (J/kg) instead of the 16 of the paper");
+  c->add_option("--energy-count", o->energy_count, "Number of energies spanning P0 = 0.1 % .. 99.99 %")->capture_default_str();
+  c->add_option("--particles", o->particles, "Particles per energy")->capture_default_str();
+  c->add_option("--scene", o->scene, "Scene file for shape, size and settings");
+  c->add_option("--threads", o->threads, "Worker threads (default: all cores)");
+  c->add_option("--seed", o->seed, "Random seed")->capture_default_str();
+  c->add_option("--out", o->out, "Output folder")->capture_default_str();
+  c->add_flag("--follow", o->follow, "Follow the progeny until it comes to rest (slower) instead of collecting it as spawned");
+  c->add_flag("--repeated", o->repeated, "Repeated impacts at fixed fractions of E50 until breakage");
+  c->add_option("--fractions", o->fractions, "With --repeated: fractions of E50")->capture_default_str();
+  c->add_option("--max-impacts", o->max_impacts, "With --repeated: impacts before giving up")->capture_default_str();
+  c->callback([o, &exit_code] { exit_code = run(*o); });
+}
+
+}  // namespace breaksim::cli

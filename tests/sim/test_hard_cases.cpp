@@ -1,0 +1,219 @@
+// Hard cases of the simulation: fast tiny fragments, spawning in face contact, slivers, piles at
+// rest, extreme mass ratios, re-breakage with the mass ledger, repeated sub-critical impacts,
+// determinism across thread counts.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "model/tavares.hpp"
+#include "scene/drop_scene.hpp"
+#include "scene/materials.hpp"
+#include "sim/drop.hpp"
+#include "sim/lane.hpp"
+
+namespace breaksim::sim {
+namespace {
+
+const model::Material& copper() {
+  static const model::Material m = scene::load_material("copper_ore");
+  return m;
+}
+
+InitialBody box_body(const Vec3& half, const Vec3& centre, const Vec3& v, double fracture_energy) {
+  InitialBody b;
+  b.shape = transformed(make_box(half), Mat3::Identity(), centre);
+  b.velocity = v;
+  b.fracture_energy = fracture_energy;
+  return b;
+}
+
+bool finite(const BodyView& b) { return b.position.allFinite() && b.velocity.allFinite() && b.angular_velocity.allFinite(); }
+
+TEST(HardCases, TinyFragmentAt60MetresPerSecondDoesNotTunnel) {
+  SimSettings s;
+  for (double tilt : {0.0, 0.4}) {
+    Lane lane(copper(), s, 3);
+    InitialBody b = box_body(Vec3::Constant(0.125e-3), Vec3::Zero(), Vec3(0, 0, -60), 1e12);
+    b.shape = transformed(b.shape, Eigen::AngleAxisd(tilt, Vec3(1, 1, 0).normalized()).toRotationMatrix(), Vec3(0, 0, 0.5e-3));
+    lane.add(b);
+    while (lane.time() < 2e-4) lane.step(1.0);
+    ASSERT_FALSE(lane.events().empty());
+    const BodyView v = lane.bodies()[0];
+    EXPECT_TRUE(finite(v));
+    EXPECT_GT(v.position.z(), 0.0) << "tilt " << tilt;  // still above the anvil top
+    EXPECT_GT(v.velocity.z(), 0.0);                      // it bounced
+  }
+}
+
+// A particle that breaks on its first contact: its fragments are spawned in face contact.
+TEST(HardCases, SpawnedSiblingsCreateNoEnergy) {
+  for (SpawnVelocity mode : {SpawnVelocity::PostLoading, SpawnVelocity::PreImpact}) {
+    SimSettings s;
+    s.spawn_velocity = mode;
+    Lane lane(copper(), s, 11);
+    InitialBody b = box_body(Vec3::Constant(2.5e-3), Vec3(0, 0, 2.5e-3 + 1e-5), Vec3(0, 0, -20), 10.0);
+    b.shape = transformed(b.shape, Eigen::AngleAxisd(0.3, Vec3(1, 0, 0)).toRotationMatrix(), Vec3(0, 0, 1.5e-3));
+    b.size = 5e-3;
+    lane.add(b);
+    const double e0 = lane.mechanical_energy();
+    while (lane.broken_count() == 0 && lane.time() < 1e-3) lane.step(1.0);
+    ASSERT_EQ(lane.broken_count(), 1);
+    EXPECT_GT(lane.bodies().size(), 5u);
+    EXPECT_LE(lane.replacement_energy_created(), 1e-12 * e0);
+    // Just after spawning, the siblings in face contact gain nothing: their mechanical energy
+    // rises at most by lifting them out of the parent's last penetration into the anvil (at
+    // most one step's motion, 1 % of the 5 mm size: M g 0.05 mm, 1e-7 of the impact energy).
+    const double e_spawn = lane.mechanical_energy();
+    const double lift = lane.body_mass() * 9.81 * 0.01 * 5e-3;
+    for (int k = 0; k < 10; ++k) {
+      lane.step(1.0);
+      EXPECT_LE(lane.mechanical_energy(), e_spawn + lift) << "step " << k;
+    }
+    for (int k = 0; k < 300; ++k) lane.step(1.0);
+    // Over the following 300 steps (impacts of the fragments on the anvil, re-breakage in
+    // PreImpact mode) the solver's positive energy errors stay below 0.1 % (PostLoading) and
+    // 1 % (PreImpact) of the impact energy.
+    const double bound = mode == SpawnVelocity::PostLoading ? 1e-3 : 1e-2;
+    EXPECT_LT(lane.energy_created(), bound * e0) << "mode " << static_cast<int>(mode);
+    EXPECT_LE(lane.mechanical_energy(), e0);
+  }
+}
+
+TEST(HardCases, SliverRestsStably) {
+  SimSettings s;
+  Lane lane(copper(), s, 5);
+  // Aspect ratio 25: 0.1 x 0.1 x 2.5 mm, lying on the anvil.
+  lane.add(box_body(Vec3(1.25e-3, 0.05e-3, 0.05e-3), Vec3(0, 0, 0.05e-3 + 1e-7), Vec3(0, 0, -0.01), 1e12));
+  const double e0 = lane.mechanical_energy();
+  while (lane.time() < 0.02) lane.step(1.0);
+  const BodyView v = lane.bodies()[0];
+  EXPECT_TRUE(finite(v));
+  EXPECT_NEAR(v.position.z(), 0.05e-3, 2e-6);
+  EXPECT_LE(lane.mechanical_energy(), e0);
+  EXPECT_TRUE(lane.all_asleep());
+}
+
+TEST(HardCases, PileAtRestGainsNoEnergyInOneSecond) {
+  SimSettings s;
+  Lane lane(copper(), s, 9);
+  // A 3-layer pile of 1 mm cubes.
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < 3; ++i)
+      lane.add(box_body(Vec3::Constant(0.5e-3), Vec3(1.05e-3 * (i - 1), 0.3e-3 * k, 0.5e-3 + 1.001e-3 * k + 1e-7), Vec3::Zero(), 1e12));
+  while (lane.time() < 0.01) lane.step(1.0);  // settle
+  const double e_settled = lane.mechanical_energy();
+  const double created_before = lane.energy_created();
+  while (lane.time() < 1.01) lane.step(1.0);
+  for (const BodyView& b : lane.bodies()) EXPECT_TRUE(finite(b));
+  EXPECT_LE(lane.mechanical_energy(), e_settled + 1e-12);
+  // Weight of the pile times 1 nm: the bound on any energy the resting contacts may inject.
+  EXPECT_LT(lane.energy_created() - created_before, 9 * 2.93e-6 * 9.81 * 1e-9);
+  EXPECT_TRUE(lane.all_asleep());
+}
+
+TEST(HardCases, FragmentOnAnAnvilAMillionTimesHeavier) {
+  SimSettings s;
+  s.gravity = 0;
+  const double m = 2930 * 1e-9;  // a 1 mm cube of ore
+  Lane lane(copper(), s, 2, true, 0.01, 1e6 * m);
+  lane.add(box_body(Vec3::Constant(0.5e-3), Vec3(0, 0, 0.5e-3 + 1e-6), Vec3(0, 0, -10), 1e12));
+  const double e0 = lane.mechanical_energy();
+  while (lane.time() < 2e-4) lane.step(1.0);
+  const BodyView v = lane.bodies()[0];
+  EXPECT_TRUE(finite(v));
+  EXPECT_GT(v.velocity.z(), 0);
+  EXPECT_LE(lane.mechanical_energy(), e0 * (1 + 1e-9));  // the heavy anvil's share is below 1e-6
+  EXPECT_GT(v.position.z(), 0.4e-3);
+}
+
+TEST(HardCases, RebreakingAt60MetresPerSecondKeepsTheLedgerExact) {
+  SimSettings s;
+  s.spawn_velocity = SpawnVelocity::PreImpact;  // fragments hit the anvil at full speed and re-break
+  s.d_min = 0.5e-3;  // fewer, larger fragments keep the test short
+  Lane lane2(copper(), s, 21);
+  InitialBody b = box_body(Vec3::Constant(1.5e-3), Vec3(0, 0, 1.5e-3 + 1e-5), Vec3(0, 0, -60), -1);
+  b.size = 3e-3;
+  lane2.add(b);
+  Lane& lane = lane2;
+  const double e0 = lane.mechanical_energy();
+  size_t checked = 0;
+  while (lane.time() < 1e-4) {
+    lane.step(1.0);
+    // The ledger after every step.
+    ASSERT_NEAR(lane.body_mass() + lane.fines_mass(), lane.initial_mass(), 1e-12 * lane.initial_mass());
+    ++checked;
+  }
+  EXPECT_GT(checked, 10u);
+  EXPECT_GT(lane.broken_count(), 1);  // the parent and at least one fragment
+  EXPECT_LT(lane.max_mass_error(), 1e-12);
+  EXPECT_NEAR(lane.body_mass() + lane.fines_mass(), lane.initial_mass(), 1e-12 * lane.initial_mass());
+  EXPECT_LT(lane.energy_created(), 1e-2 * e0);
+  EXPECT_LE(lane.mechanical_energy(), e0);
+  for (const BodyView& v : lane.bodies()) EXPECT_TRUE(finite(v));
+}
+
+TEST(HardCases, RepeatedSubCriticalImpactsBreakAtThePredictedCount) {
+  SimSettings s;
+  s.gravity = 0;
+  s.restitution = 0.5;
+  const double E0 = 100.0;     // J/kg
+  const double Ek = 0.5 * E0;  // each impact
+  // Model prediction: apply eqs. 4-5 until an impact exceeds the threshold.
+  int predicted = 0;
+  for (double En = E0;;) {
+    ++predicted;
+    const model::ImpactOutcome o = model::apply_impact(copper().gamma, En, Ek);
+    if (o.broke) break;
+    En = o.threshold;
+  }
+  ASSERT_GT(predicted, 2);
+  Lane lane(copper(), s, 4);
+  const double h = 2.5e-3;
+  const Vec3 start(0, 0, h + 1e-5);
+  const double v = std::sqrt(2 * Ek);
+  lane.add(box_body(Vec3::Constant(h), start, Vec3(0, 0, -v), E0));
+  double last_damage = 0;
+  int impacts = 0;
+  while (lane.broken_count() == 0 && impacts < 50) {
+    const size_t n = lane.events().size();
+    while (lane.events().size() == n) lane.step(1.0);
+    ++impacts;
+    const ContactEvent& e = lane.events().back();
+    EXPECT_NEAR(e.specific_energy_a, Ek, 1e-3 * Ek);
+    if (lane.broken_count()) break;
+    EXPECT_GT(e.damage_after_a, last_damage);
+    last_damage = e.damage_after_a;
+    while (lane.bodies_in_contact() > 0) lane.step(1.0);
+    lane.relaunch(0, start, Vec3(0, 0, -v));
+  }
+  EXPECT_EQ(impacts, predicted);
+}
+
+DropSpec small_scene(int count) {
+  scene::DropScene sc = scene::default_drop_scene();
+  sc.spec.count = count;
+  sc.spec.seed = 7;
+  sc.spec.time_limit = 3e-4;
+  sc.spec.settings.d_min = 1e-3;  // few fragments: a short test
+  scene::ImpactChoice c;
+  c.probability = 0.9;
+  scene::apply_impact(sc, c, "test");
+  return sc.spec;
+}
+
+TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
+  const DropSpec spec = small_scene(4);
+  const DropResult a = run_drop(spec, 1);
+  const DropResult b = run_drop(spec, 2);
+  EXPECT_EQ(a.state_hash, b.state_hash);
+  EXPECT_EQ(a.steps, b.steps);
+  int broken = 0;
+  for (const auto& p : a.particles) broken += p.broken;
+  EXPECT_GT(broken, 0);
+  EXPECT_LT(a.max_mass_error_relative, 1e-12);
+  // Pinned: changes only when the physics changes (update deliberately, with the reason).
+  EXPECT_EQ(a.state_hash, 0x1bd5c0f02f3ea9d9ULL) << std::hex << a.state_hash;
+}
+
+}  // namespace
+}  // namespace breaksim::sim
