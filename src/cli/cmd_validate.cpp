@@ -152,9 +152,14 @@ void write_plots(const std::filesystem::path& dir, const model::Material& mat, d
   for (const EnergyRow& r : res.rows)
     if (r.broken > 0) broken.push_back(&r);
   if (broken.empty()) return;
+  std::vector<size_t> picks;
+  for (size_t q = 0; q < 4; ++q) {
+    const size_t i = q * (broken.size() - 1) / 3;
+    if (picks.empty() || picks.back() != i) picks.push_back(i);
+  }
   std::vector<Chart> panels;
-  for (int q = 0; q < 4; ++q) {
-    const EnergyRow& r = *broken[std::min(broken.size() - 1, q * (broken.size() - 1) / 3)];
+  for (size_t i : picks) {
+    const EnergyRow& r = *broken[i];
     Chart c;
     std::ostringstream title;
     title << name << ", " << std::setprecision(4) << r.nominal_energy << " J/kg (" << r.broken << " broken)";
@@ -179,7 +184,7 @@ void write_plots(const std::filesystem::path& dir, const model::Material& mat, d
     c.series = {m, s};
     panels.push_back(c);
   }
-  report::write_png_grid(panels, 2, 2, (dir / (name + "_psd.png")).string());
+  report::write_png_grid(panels, panels.size() > 2 ? 2 : 1, panels.size() > 1 ? 2 : 1, (dir / (name + "_psd.png")).string());
 }
 
 std::string table_csv(const MaterialResult& res) {

@@ -7,6 +7,7 @@
 #include "cli/cmd_drop.hpp"
 #include "cli/cmd_model.hpp"
 #include "cli/cmd_fragment.hpp"
+#include "cli/cmd_study.hpp"
 #include "cli/cmd_validate.hpp"
 #include "core/error.hpp"
 
@@ -19,6 +20,7 @@ int main(int argc, char** argv) {
   breaksim::cli::add_fragment_command(app, exit_code);
   breaksim::cli::add_fragment_study_command(app, exit_code);
   breaksim::cli::add_validate_command(app, exit_code);
+  breaksim::cli::add_study_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

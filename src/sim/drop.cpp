@@ -62,10 +62,12 @@ DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<Con
   out.mass = lane.initial_mass();
   out.fracture_energy = lane.bodies().front().initial_fracture_energy;
   double next_snap = 0;
+  // Snapshots at the first step ending at or after each multiple of the interval: recording
+  // never changes the steps, so a run with snapshots has the same state hash as one without.
   auto snap = [&] {
     if (snapshots && spec.snapshot_interval > 0 && lane.time() >= next_snap - 1e-12 * spec.snapshot_interval) {
       snapshots->push_back({lane.time(), lane.bodies()});
-      next_snap += spec.snapshot_interval;
+      while (next_snap <= lane.time() * (1 + 1e-12)) next_snap += spec.snapshot_interval;
     }
   };
   snap();
@@ -73,7 +75,6 @@ DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<Con
   const double ke_impact = lane.kinetic_energy() + lane.initial_mass() * g * gap;
   while (lane.time() < spec.time_limit) {
     double max_dt = spec.time_limit - lane.time();
-    if (snapshots && spec.snapshot_interval > 0) max_dt = std::min(max_dt, next_snap - lane.time());
     if (out.first_impact_time >= 0 && spec.after > 0) max_dt = std::min(max_dt, out.first_impact_time + spec.after - lane.time());
     if (max_dt < 1e-3 * spec.settings.min_time_step) break;  // at the time limit
     lane.step(max_dt);

@@ -7,7 +7,9 @@
 #include <unistd.h>
 #include <cstdio>
 #include <sstream>
+#include <cmath>
 #include <string>
+#include <vector>
 #include <sys/wait.h>
 
 namespace {
@@ -160,3 +162,107 @@ TEST(CliFragment, StudyPrintsOneRowPerCase) {
 }
 
 }  // namespace
+
+// ---- breaksim drop ----
+
+std::string write_scene(const std::string& name, const std::string& text) {
+  const auto p = std::filesystem::temp_directory_path() / ("breaksim_test_scene_" + name + "_" + std::to_string(::getpid()) + ".toml");
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+TEST(CliDrop, SceneFileRunsAndWritesEveryOutput) {
+  const std::string dir = temp_dir("drop"), vtk = temp_dir("drop_vtk");
+  const std::string scene = write_scene("ok",
+                                        "material = \"limestone\"\nsize = \"5.47 mm\"\nshape = \"cube\"\ncount = 3\n"
+                                        "energy = \"60 J/kg\"\nseed = 4\nd_min = \"1 mm\"\ntime_limit = \"0.2 ms\"\n"
+                                        "[settings]\nrestitution = 0.4\n");
+  const Result r = run("drop --scene " + scene + " --out " + dir + " --vtk " + vtk + " --vtk-interval 0.05ms --threads 2");
+  ASSERT_EQ(r.code, 0);
+  const std::string json = read_text(dir + "/summary.json");
+  for (const char* key : {"initial_mass_kg", "body_mass_kg", "fines_mass_kg", "mass_error_relative",
+                          "kinetic_energy_created_J", "wall_seconds", "steps", "state_hash", "absorbed_specific_energy_J_per_kg",
+                          "fracture_energy_J_per_kg", "t10_target", "t10_resolved", "fragments", "\"restitution\": 0.4"}) {
+    EXPECT_NE(json.find(std::string(key)), std::string::npos) << key;
+  }
+  EXPECT_EQ(lines(read_text(dir + "/events.csv"))[0].substr(0, 12), "lane,time_s,");
+  EXPECT_EQ(lines(read_text(dir + "/psd.csv"))[0], "size_m,model_passing_percent,passing_percent,resolved_passing_percent");
+  EXPECT_TRUE(std::filesystem::exists(vtk + "/bodies.vtp.series"));
+  EXPECT_TRUE(std::filesystem::exists(vtk + "/bodies_000000.vtp"));
+  EXPECT_NE(read_text(vtk + "/bodies_000001.vtp").find("Name=\"absorbed_energy_J_per_kg\""), std::string::npos);
+  // Same seed, same result, whatever the thread count.
+  const std::string dir1 = temp_dir("drop1");
+  ASSERT_EQ(run("drop --scene " + scene + " --out " + dir1 + " --threads 1").code, 0);
+  auto hash = [&](const std::string& d) {
+    const std::string j = read_text(d + "/summary.json");
+    const size_t k = j.find("\"state_hash\"");
+    return j.substr(k, 40);
+  };
+  EXPECT_EQ(hash(dir), hash(dir1));
+  for (const auto& d : {dir, vtk, dir1}) std::filesystem::remove_all(d);
+}
+
+TEST(CliDrop, BadInputExitsTwoAndWritesNothing) {
+  const std::string dir = temp_dir("drop_bad");
+  const std::vector<std::string> bad = {
+      "material = [",                                  // malformed TOML
+      "colour = \"red\"",                              // unknown key
+      "[settings]\nwobble = 1",                        // unknown settings key
+      "size = \"5 kg\"",                               // wrong unit
+      "energy = \"1e6 J/kg\"",                         // outside (0, Emax)
+      "energy = \"100 J/kg\"\nvelocity = \"3 m/s\"",   // two impact definitions
+      "shape = \"/nonexistent/mesh.obj\"",             // missing mesh
+      "count = 0",
+      "[settings]\nrestitution = 1.5",
+  };
+  for (size_t i = 0; i < bad.size(); ++i) {
+    const std::string scene = write_scene("bad" + std::to_string(i), bad[i]);
+    EXPECT_EQ(run("drop --scene " + scene + " --out " + dir).code, 2) << bad[i];
+    EXPECT_FALSE(std::filesystem::exists(dir)) << bad[i];
+  }
+  EXPECT_EQ(run("drop --scene /nonexistent.toml --out " + dir).code, 2);
+  EXPECT_EQ(run("drop --energy -5 --out " + dir).code, 2);
+  EXPECT_EQ(run("drop --out /proc/forbidden/x").code, 2);  // unwritable output, reported before running
+  EXPECT_FALSE(std::filesystem::exists(dir));
+}
+
+// ---- breaksim validate (reduced: CI-sized) ----
+
+TEST(CliValidate, ReducedValidationHasTheStructureAndIsConsistentWithTheModel) {
+  const std::string dir = temp_dir("validate");
+  ASSERT_EQ(run("validate --materials copper_ore --particles 12 --energy-count 4 --threads 2 --out " + dir).code, 0);
+  const auto j = read_text(dir + "/summary.json");
+  for (const char* key : {"\"materials\"", "\"energies\"", "nominal_energy_J_per_kg", "\"particles\"", "\"broken\"",
+                          "fraction_broken", "ci95_low", "ci95_high", "model_P0_nominal", "model_P0_absorbed", "\"t10\"",
+                          "t10_resolved", "model_t10", "max_psd_error_points", "mass_error_relative", "wall_seconds",
+                          "\"threads\"", "\"settings\""}) {
+    EXPECT_NE(j.find(key), std::string::npos) << key;
+  }
+  const auto rows = lines(read_text(dir + "/copper_ore.csv"));
+  ASSERT_EQ(rows.size(), 5u);
+  double last_t10 = 0;
+  int broken_rows = 0;
+  for (size_t i = 1; i < rows.size(); ++i) {
+    std::vector<double> v;
+    std::stringstream ss(rows[i]);
+    for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
+    const double fraction = v[5], model_abs = v[9], t10 = v[11], mass_error = v[15];
+    EXPECT_LT(mass_error, 1e-12);
+    EXPECT_LT(std::abs(fraction - model_abs), 0.45) << rows[i];  // loose: 12 particles
+    if (v[4] > 0) {
+      EXPECT_GT(t10, last_t10) << "t10 must grow with energy";
+      last_t10 = t10;
+      ++broken_rows;
+    }
+  }
+  EXPECT_GE(broken_rows, 2);
+  for (const char* png : {"copper_ore_probability.png", "copper_ore_t10.png", "copper_ore_psd.png"}) {
+    const std::string data = read_text(dir + "/" + png);
+    ASSERT_GT(data.size(), 1000u) << png;
+    EXPECT_EQ(data.substr(1, 3), "PNG") << png;
+  }
+  EXPECT_EQ(run("validate --materials granite --out " + dir + "_x").code, 2);
+  EXPECT_EQ(run("validate --particles 0 --out " + dir + "_x").code, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir + "_x"));
+  std::filesystem::remove_all(dir);
+}
