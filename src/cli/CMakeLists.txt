@@ -1,3 +1,6 @@
 add_executable(breaksim main.cpp cmd_model.cpp)
 target_link_libraries(breaksim PRIVATE breaksim_scene CLI11::CLI11 nlohmann_json::nlohmann_json)
+# breaksim render-demo (renderer)
+target_sources(breaksim PRIVATE cmd_render_demo.cpp)
+target_link_libraries(breaksim PRIVATE breaksim_render)
 set_target_properties(breaksim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

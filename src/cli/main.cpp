@@ -5,6 +5,7 @@
 
 #include "cli/cli_common.hpp"
 #include "cli/cmd_model.hpp"
+#include "cli/cmd_render_demo.hpp"
 #include "core/error.hpp"
 
 int main(int argc, char** argv) {
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   breaksim::cli::add_model_command(app, exit_code);
+  breaksim::cli::add_render_demo_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

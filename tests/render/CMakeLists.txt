@@ -1,1 +1,2 @@
-# renderer tests: filled by the renderer issue
+breaksim_test(test_render test_scene_builder.cpp test_gl_backend.cpp test_frame_writer.cpp)
+target_link_libraries(test_render PRIVATE breaksim_render)

@@ -1,0 +1,45 @@
+#pragma once
+/// \file The drawing half of the renderer: an off-screen OpenGL 3.3 core-profile context
+/// (OSMesa, software rasteriser; no window, no GPU). No GL or OSMesa type appears here.
+#include <memory>
+#include <string>
+
+#include "render/image.hpp"
+#include "render/scene_builder.hpp"
+
+namespace breaksim::render {
+
+/// Draws RenderScenes into images. Owns one OSMesa context and its colour/depth buffers.
+/// Not thread-safe: use one renderer per thread (each call makes its context current).
+class GlRenderer {
+public:
+  /// Creates the context for images of width x height px (each 16..8192). Throws
+  /// std::runtime_error if OSMesa cannot create a core-profile 3.3+ context.
+  GlRenderer(int width, int height);
+  ~GlRenderer();
+  GlRenderer(const GlRenderer&) = delete;
+  GlRenderer& operator=(const GlRenderer&) = delete;
+
+  /// Draws the meshes (flat shading: directional light + ambient, darkened polygon edges),
+  /// reads the buffer back (flipped to top-down rows) and draws the overlay (legend, colour
+  /// bar, annotations) on it. The scene's size must equal the renderer's (else
+  /// std::invalid_argument).
+  Image render(const RenderScene& scene);
+
+  /// Draws only the 3D part into the context (no read-back, no overlay): for timing.
+  void draw(const RenderScene& scene);
+
+  int width() const;
+  int height() const;
+  /// GL_RENDERER and GL_VERSION strings of the context, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) / 4.5 (Core Profile) Mesa 22.3.6".
+  std::string description() const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Draws the overlay (rects, then texts) of a scene onto an image (pure CPU).
+void draw_overlay(Image& img, const Overlay& overlay);
+
+}  // namespace breaksim::render
