@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace {
 
@@ -75,6 +76,28 @@ TEST(CliModel, BadInputExitsTwo) {
   EXPECT_EQ(run("model --format xml").code, 2);
   EXPECT_EQ(run("model --bogus").code, 2);
   EXPECT_EQ(run("").code, 2);
+}
+
+// breaksim render-demo (renderer)
+TEST(CliRenderDemo, WritesOneFrameAndRejectsBadInput) {
+  const std::string dir = "/tmp/breaksim_test_cli_render_" + std::to_string(::getpid());
+  const Result r = run("render-demo --out " + dir + " --fragments 12 --color-by energy --width 96 --height 64");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find(dir + "/frame_000001.png"), std::string::npos) << r.out;
+  FILE* f = std::fopen((dir + "/frame_000001.png").c_str(), "rb");
+  ASSERT_NE(f, nullptr);
+  unsigned char sig[8] = {};
+  EXPECT_EQ(std::fread(sig, 1, 8, f), 8u);
+  std::fclose(f);
+  EXPECT_EQ(sig[1], 'P');
+  EXPECT_EQ(sig[2], 'N');
+  EXPECT_EQ(sig[3], 'G');
+  std::remove((dir + "/frame_000001.png").c_str());
+  std::remove(dir.c_str());
+  EXPECT_EQ(run("render-demo --out /proc/breaksim_frames").code, 2);
+  EXPECT_EQ(run("render-demo --out " + dir + " --color-by rainbow").code, 2);
+  EXPECT_EQ(run("render-demo --out " + dir + " --width 4").code, 2);
+  EXPECT_EQ(run("render-demo").code, 2);
 }
 
 }  // namespace
