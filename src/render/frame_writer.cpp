@@ -48,6 +48,7 @@ struct FrameWriter::Impl {
   RenderSettings settings;
   FrameWriterOptions options;
   std::unique_ptr<GlRenderer> renderer;
+  RenderScene scene;  // reused from frame to frame
   int next_index = 1;
 
   std::mutex mu;
@@ -125,7 +126,8 @@ int FrameWriter::write(const Snapshot& snap) {
   Impl& m = *impl_;
   if (m.finished) throw std::logic_error("FrameWriter::write after finish()");
   m.rethrow_error();
-  Image img = m.renderer->render(build_scene(snap, m.settings));
+  build_scene(snap, m.settings, m.scene);
+  Image img = m.renderer->render(m.scene);
   const int index = m.next_index++;
   {
     std::unique_lock lock(m.mu);

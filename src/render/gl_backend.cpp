@@ -167,12 +167,7 @@ void GlRenderer::draw(const RenderScene& sc) {
       glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), nullptr, GL_STREAM_DRAW);
       m.vbo_capacity = bytes;
     }
-    std::size_t off = 0;
-    for (const Mesh& mesh : sc.meshes) {
-      const std::size_t b = mesh.vertices.size() * sizeof(Vertex);
-      if (b) glBufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(off), static_cast<GLsizeiptr>(b), mesh.vertices.data());
-      off += b;
-    }
+    glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(bytes), sc.vertices.data());
     const Eigen::Matrix4f mvp = (sc.camera.projection * sc.camera.view).cast<float>();  // column-major
     glUniformMatrix4fv(m.u_mvp, 1, GL_FALSE, mvp.data());
     const Eigen::Vector3f L = sc.light.direction_world.normalized().cast<float>();

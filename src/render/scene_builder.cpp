@@ -275,12 +275,6 @@ double nice_length_below(double L) {
   return p;
 }
 
-std::size_t RenderScene::triangle_count() const {
-  std::size_t n = 0;
-  for (const Mesh& m : meshes) n += m.triangle_count();
-  return n;
-}
-
 Camera make_camera(const Snapshot& snap, const RenderSettings& st) {
   Camera cam;
   cam.fov_y = st.fov_y;
@@ -343,9 +337,20 @@ Camera make_camera(const Snapshot& snap, const RenderSettings& st) {
 }
 
 RenderScene build_scene(const Snapshot& snap, const RenderSettings& st) {
+  RenderScene sc;
+  build_scene(snap, st, sc);
+  return sc;
+}
+
+void build_scene(const Snapshot& snap, const RenderSettings& st, RenderScene& sc) {
   validate(st);
   check_snapshot(snap);
-  RenderScene sc;
+  sc.vertices.clear();
+  sc.meshes.clear();
+  sc.legend = Legend{};
+  sc.annotations.clear();
+  sc.overlay = Overlay{};
+  sc.scale_bar_length = 0;
   sc.width = st.width;
   sc.height = st.height;
   sc.background = st.background;
@@ -418,7 +423,11 @@ RenderScene build_scene(const Snapshot& snap, const RenderSettings& st) {
     }
   }
 
-  // Meshes: bodies in snapshot order, then the anvil.
+  // Meshes: bodies in snapshot order, then the anvil, all in one vertex buffer.
+  std::size_t total = 36;
+  for (const BodyState& b : snap.bodies)
+    for (const auto& f : b.shape.faces) total += 3 * (f.size() - 2);
+  sc.vertices.reserve(total);
   sc.meshes.reserve(snap.bodies.size() + 1);
   std::vector<Vec3> wv;
   for (std::size_t i = 0; i < snap.bodies.size(); ++i) {
@@ -428,11 +437,10 @@ RenderScene build_scene(const Snapshot& snap, const RenderSettings& st) {
     Mesh m;
     m.kind = Mesh::Kind::Body;
     m.body_id = b.id;
-    std::size_t nt = 0;
-    for (const auto& f : b.shape.faces) nt += f.size() - 2;
-    m.vertices.reserve(3 * nt);
-    append_polyhedron(wv, b.shape.faces, colors[i], m.vertices);
-    sc.meshes.push_back(std::move(m));
+    m.first_vertex = sc.vertices.size();
+    append_polyhedron(wv, b.shape.faces, colors[i], sc.vertices);
+    m.vertex_count = sc.vertices.size() - m.first_vertex;
+    sc.meshes.push_back(m);
   }
   if (snap.anvil) {
     const ConvexPolyhedron box = make_box(snap.anvil->half_extents);
@@ -440,8 +448,10 @@ RenderScene build_scene(const Snapshot& snap, const RenderSettings& st) {
     for (const Vec3& v : box.vertices) wv.push_back(snap.anvil->rotation * v + snap.anvil->translation);
     Mesh m;
     m.kind = Mesh::Kind::Anvil;
-    append_polyhedron(wv, box.faces, kAnvilColor, m.vertices);
-    sc.meshes.push_back(std::move(m));
+    m.first_vertex = sc.vertices.size();
+    append_polyhedron(wv, box.faces, kAnvilColor, sc.vertices);
+    m.vertex_count = sc.vertices.size() - m.first_vertex;
+    sc.meshes.push_back(m);
   }
 
   // Annotations and scale bar (top left, bottom left).
@@ -474,7 +484,6 @@ RenderScene build_scene(const Snapshot& snap, const RenderSettings& st) {
     }
   }
   if (st.legend) layout_legend(sc.legend, st.width, st.height, sc.overlay);
-  return sc;
 }
 
 }  // namespace breaksim::render

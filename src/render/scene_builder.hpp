@@ -3,6 +3,7 @@
 /// per-vertex colours, a camera, a light, a legend and 2D annotations. No GL, no files.
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -25,13 +26,15 @@ struct Vertex {
 };
 static_assert(sizeof(Vertex) == 32);
 
-/// Triangles (3 consecutive vertices each, CCW seen from outside) of one body or of the anvil.
+/// Triangles of one body or of the anvil: a range of RenderScene::vertices (3 consecutive
+/// vertices per triangle, CCW seen from outside).
 struct Mesh {
   enum class Kind { Body, Anvil };
   Kind kind = Kind::Body;
-  std::int64_t body_id = -1;     ///< BodyState::id, or -1 for the anvil
-  std::vector<Vertex> vertices;  ///< size = 3 x number of triangles
-  std::size_t triangle_count() const { return vertices.size() / 3; }
+  std::int64_t body_id = -1;      ///< BodyState::id, or -1 for the anvil
+  std::size_t first_vertex = 0;   ///< index of its first vertex in RenderScene::vertices
+  std::size_t vertex_count = 0;   ///< 3 x number of triangles
+  std::size_t triangle_count() const { return vertex_count / 3; }
 };
 
 /// A pinhole camera with OpenGL conventions (right-handed view space, looking down -z; clip
@@ -89,6 +92,8 @@ struct Overlay {
 struct RenderScene {
   int width = 0, height = 0;  ///< image size (unit: px)
   Rgb8 background;
+  /// Every triangle vertex of the frame, in one buffer (one upload, no per-body allocation).
+  std::vector<Vertex> vertices;
   std::vector<Mesh> meshes;   ///< bodies in snapshot order, then the anvil (if any)
   Camera camera;
   Light light;
@@ -98,12 +103,19 @@ struct RenderScene {
   std::vector<std::string> annotations;  ///< the annotation lines, as drawn
   double scale_bar_length = 0.0;  ///< length the scale bar shows, at the target's depth (unit: m); 0 = none
   Overlay overlay;              ///< legend, annotations and scale bar laid out in pixels
-  std::size_t triangle_count() const;
+  std::size_t triangle_count() const { return vertices.size() / 3; }
+  /// The vertices of mesh i.
+  std::span<const Vertex> mesh_vertices(std::size_t i) const {
+    return {vertices.data() + meshes[i].first_vertex, meshes[i].vertex_count};
+  }
 };
 
 /// Builds the scene. Throws InputError on invalid settings or a malformed body (index out of
 /// range, face with < 3 vertices, non-finite pose or vertex), naming the body id.
 RenderScene build_scene(const Snapshot& snap, const RenderSettings& settings);
+/// The same, into an existing scene whose buffers are reused (no allocation once they are large
+/// enough): what a frame loop should call.
+void build_scene(const Snapshot& snap, const RenderSettings& settings, RenderScene& out);
 
 /// Camera for a snapshot (the part of build_scene that places it).
 Camera make_camera(const Snapshot& snap, const RenderSettings& settings);

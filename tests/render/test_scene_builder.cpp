@@ -45,28 +45,29 @@ TEST(SceneBuilder, CubeGivesTwelveUnsharedTrianglesPlusAnvil) {
   const RenderScene sc = build_scene(one_cube_on_anvil(), quiet());
   ASSERT_EQ(sc.meshes.size(), 2u);
   const Mesh& cube = sc.meshes[0];
+  const auto cv = sc.mesh_vertices(0);
   EXPECT_EQ(cube.kind, Mesh::Kind::Body);
   EXPECT_EQ(cube.body_id, 7);
   EXPECT_EQ(cube.triangle_count(), 12u);
-  EXPECT_EQ(cube.vertices.size(), 36u);
+  EXPECT_EQ(cube.vertex_count, 36u);
   EXPECT_EQ(sc.meshes[1].kind, Mesh::Kind::Anvil);
   EXPECT_EQ(sc.meshes[1].triangle_count(), 12u);
   EXPECT_EQ(sc.triangle_count(), 24u);
   // Flat normals: unit, outward, equal on the three vertices of a triangle, axis-aligned for a cube.
   const Vec3 centre(0, 0, 10e-3);
   for (std::size_t t = 0; t < 12; ++t) {
-    const Vertex& a = cube.vertices[3 * t];
+    const Vertex& a = cv[3 * t];
     const Eigen::Vector3f n(a.normal[0], a.normal[1], a.normal[2]);
     EXPECT_NEAR(n.norm(), 1.0f, 1e-6f);
     EXPECT_NEAR(n.cwiseAbs().maxCoeff(), 1.0f, 1e-6f);
     for (int k = 0; k < 3; ++k) {
-      const Vertex& v = cube.vertices[3 * t + k];
+      const Vertex& v = cv[3 * t + k];
       EXPECT_EQ(v.normal, a.normal);
       const Vec3 p(v.position[0], v.position[1], v.position[2]);
       EXPECT_GT((p - centre).dot(n.cast<double>()), 0.0);
     }
     // Counter-clockwise from outside: the winding agrees with the normal.
-    auto P = [&](int k) { return Vec3(cube.vertices[3 * t + k].position[0], cube.vertices[3 * t + k].position[1], cube.vertices[3 * t + k].position[2]); };
+    auto P = [&](int k) { return Vec3(cv[3 * t + k].position[0], cv[3 * t + k].position[1], cv[3 * t + k].position[2]); };
     EXPECT_GT((P(1) - P(0)).cross(P(2) - P(0)).dot(n.cast<double>()), 0.0);
   }
 }
@@ -79,9 +80,9 @@ TEST(SceneBuilder, OnlyRealPolygonEdgesAreMarked) {
     int hidden = 0;
     for (int e = 0; e < 3; ++e) {
       bool all = true;
-      for (int k = 0; k < 3; ++k) all = all && sc.meshes[0].vertices[3 * t + k].edge[e] == 255;
+      for (int k = 0; k < 3; ++k) all = all && sc.mesh_vertices(0)[3 * t + k].edge[e] == 255;
       hidden += all;
-      EXPECT_EQ(sc.meshes[0].vertices[3 * t + e].edge[e], 255);
+      EXPECT_EQ(sc.mesh_vertices(0)[3 * t + e].edge[e], 255);
     }
     EXPECT_EQ(hidden, 1);
   }
@@ -93,16 +94,16 @@ TEST(SceneBuilder, ParentColoursAreStableAndAnvilIsGrey) {
   for (int i = 0; i < 6; ++i) s.bodies.push_back(cube_body(100 + i, i % 3, 2e-3, Vec3(3e-3 * i, 0, 5e-3)));
   const RenderScene sc = build_scene(s, quiet());
   for (int i = 0; i < 6; ++i) {
-    const Rgb8 c = rgb(sc.meshes[i].vertices[0]);
-    for (const Vertex& v : sc.meshes[i].vertices) EXPECT_EQ(rgb(v), c);
-    EXPECT_EQ(c, rgb(sc.meshes[i % 3].vertices[0])) << "same parent, same colour";
+    const Rgb8 c = rgb(sc.mesh_vertices(i)[0]);
+    for (const Vertex& v : sc.mesh_vertices(i)) EXPECT_EQ(rgb(v), c);
+    EXPECT_EQ(c, rgb(sc.mesh_vertices(i % 3)[0])) << "same parent, same colour";
     EXPECT_EQ(c, parent_color(i % 3));
   }
-  EXPECT_FALSE(rgb(sc.meshes[0].vertices[0]) == rgb(sc.meshes[1].vertices[0]));
-  for (const Vertex& v : sc.meshes.back().vertices) EXPECT_EQ(rgb(v), kAnvilColor);
+  EXPECT_FALSE(rgb(sc.mesh_vertices(0)[0]) == rgb(sc.mesh_vertices(1)[0]));
+  for (const Vertex& v : sc.mesh_vertices(sc.meshes.size() - 1)) EXPECT_EQ(rgb(v), kAnvilColor);
   // The same snapshot gives the same colours again; the legend lists the three parents.
   const RenderScene again = build_scene(s, quiet());
-  EXPECT_EQ(rgb(again.meshes[4].vertices[0]), rgb(sc.meshes[4].vertices[0]));
+  EXPECT_EQ(rgb(again.mesh_vertices(4)[0]), rgb(sc.mesh_vertices(4)[0]));
   ASSERT_EQ(sc.legend.kind, Legend::Kind::Discrete);
   ASSERT_EQ(sc.legend.entries.size(), 3u);
   EXPECT_EQ(sc.legend.entries[1].color, parent_color(1));
@@ -113,8 +114,8 @@ TEST(SceneBuilder, OriginalParticleIsColouredByItsOwnId) {
   s.bodies.push_back(cube_body(42, -1, 2e-3, Vec3::Zero()));
   s.bodies.push_back(cube_body(43, 42, 1e-3, Vec3(4e-3, 0, 0)));
   const RenderScene sc = build_scene(s, quiet());
-  EXPECT_EQ(rgb(sc.meshes[0].vertices[0]), parent_color(42));
-  EXPECT_EQ(rgb(sc.meshes[1].vertices[0]), parent_color(42));
+  EXPECT_EQ(rgb(sc.mesh_vertices(0)[0]), parent_color(42));
+  EXPECT_EQ(rgb(sc.mesh_vertices(1)[0]), parent_color(42));
 }
 
 TEST(SceneBuilder, ConsecutiveParentIdsGetDistinctColours) {
@@ -133,9 +134,9 @@ TEST(SceneBuilder, SizeModeIsMonotoneInSize) {
   st.color_mode = ColorMode::Size;
   const RenderScene sc = build_scene(s, st);
   for (int i = 1; i < 8; ++i)
-    EXPECT_GT(lightness(rgb(sc.meshes[i].vertices[0])), lightness(rgb(sc.meshes[i - 1].vertices[0])));
-  EXPECT_EQ(rgb(sc.meshes[0].vertices[0]), viridis(0.0));
-  EXPECT_EQ(rgb(sc.meshes[7].vertices[0]), viridis(1.0));
+    EXPECT_GT(lightness(rgb(sc.mesh_vertices(i)[0])), lightness(rgb(sc.mesh_vertices(i - 1)[0])));
+  EXPECT_EQ(rgb(sc.mesh_vertices(0)[0]), viridis(0.0));
+  EXPECT_EQ(rgb(sc.mesh_vertices(7)[0]), viridis(1.0));
   EXPECT_EQ(sc.legend.kind, Legend::Kind::Continuous);
   EXPECT_DOUBLE_EQ(sc.legend.min, 0.5e-3);
   EXPECT_DOUBLE_EQ(sc.legend.max, 4e-3);
@@ -144,7 +145,7 @@ TEST(SceneBuilder, SizeModeIsMonotoneInSize) {
   st.color_min = 0.25e-3;
   st.color_max = 16e-3;
   const RenderScene fixed = build_scene(s, st);
-  EXPECT_EQ(rgb(fixed.meshes[0].vertices[0]), viridis(std::log(2.0) / std::log(64.0)));
+  EXPECT_EQ(rgb(fixed.mesh_vertices(0)[0]), viridis(std::log(2.0) / std::log(64.0)));
 }
 
 TEST(SceneBuilder, EnergyAndGenerationModes) {
@@ -158,14 +159,14 @@ TEST(SceneBuilder, EnergyAndGenerationModes) {
   RenderSettings st = quiet();
   st.color_mode = ColorMode::Energy;
   RenderScene sc = build_scene(s, st);
-  EXPECT_EQ(rgb(sc.meshes[0].vertices[0]), viridis(0.0));
-  EXPECT_EQ(rgb(sc.meshes[2].vertices[0]), viridis(2.0 / 3.0));
+  EXPECT_EQ(rgb(sc.mesh_vertices(0)[0]), viridis(0.0));
+  EXPECT_EQ(rgb(sc.mesh_vertices(2)[0]), viridis(2.0 / 3.0));
   EXPECT_EQ(sc.legend.unit, "J/kg");
   EXPECT_DOUBLE_EQ(sc.legend.max, 300.0);
   st.color_mode = ColorMode::Generation;
   sc = build_scene(s, st);
-  EXPECT_EQ(rgb(sc.meshes[1].vertices[0]), viridis(1.0));
-  EXPECT_EQ(rgb(sc.meshes[2].vertices[0]), viridis(0.0));
+  EXPECT_EQ(rgb(sc.mesh_vertices(1)[0]), viridis(1.0));
+  EXPECT_EQ(rgb(sc.mesh_vertices(2)[0]), viridis(0.0));
   ASSERT_EQ(sc.legend.entries.size(), 2u);
   EXPECT_EQ(sc.legend.entries[1].label, "1");
 }

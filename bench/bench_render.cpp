@@ -1,0 +1,112 @@
+// Renderer speed: a 1280x720 frame of 5,000 Voronoi-like fragments (~20-30 faces each) above an
+// anvil. Scene building, drawing (upload + rasterise, OSMesa llvmpipe), read-back and PNG
+// encoding are timed separately; the last benchmark times the frame writer's caller side.
+// Run: ./build/bench/bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <unistd.h>
+
+#include "render/demo_scene.hpp"
+#include "render/frame_writer.hpp"
+#include "render/gl_backend.hpp"
+#include "render/png_io.hpp"
+#include "render/scene_builder.hpp"
+
+namespace {
+using namespace breaksim::render;
+
+const Snapshot& snapshot5000() {
+  static const Snapshot s = [] {
+    DemoSceneOptions o;
+    o.fragments = 5000;
+    o.spread = 60e-3;
+    return make_demo_snapshot(o);
+  }();
+  return s;
+}
+
+RenderSettings hd() { return RenderSettings{}; }  // 1280 x 720, colour by parent, annotations on
+
+void scene_counters(benchmark::State& state, const Snapshot& s, const RenderScene& sc) {
+  double faces = 0;
+  for (const BodyState& b : s.bodies) faces += b.shape.faces.size();
+  state.counters["fragments"] = static_cast<double>(s.bodies.size());
+  state.counters["faces_per_fragment"] = faces / s.bodies.size();
+  state.counters["triangles"] = static_cast<double>(sc.triangle_count());
+}
+
+void BM_BuildScene(benchmark::State& state) {
+  const Snapshot& s = snapshot5000();
+  for (auto _ : state) {
+    RenderScene sc = build_scene(s, hd());
+    benchmark::DoNotOptimize(sc.meshes.data());
+  }
+  scene_counters(state, s, build_scene(s, hd()));
+}
+BENCHMARK(BM_BuildScene)->Unit(benchmark::kMillisecond);
+
+// What a frame loop does: the scene's buffers are reused from frame to frame.
+void BM_BuildSceneReused(benchmark::State& state) {
+  const Snapshot& s = snapshot5000();
+  RenderScene sc;
+  build_scene(s, hd(), sc);
+  for (auto _ : state) {
+    build_scene(s, hd(), sc);
+    benchmark::DoNotOptimize(sc.vertices.data());
+  }
+}
+BENCHMARK(BM_BuildSceneReused)->Unit(benchmark::kMillisecond);
+
+void BM_Draw(benchmark::State& state) {
+  const RenderScene sc = build_scene(snapshot5000(), hd());
+  GlRenderer r(sc.width, sc.height);
+  r.draw(sc);  // warm-up: shader compilation, buffer allocation
+  for (auto _ : state) r.draw(sc);
+  scene_counters(state, snapshot5000(), sc);
+}
+BENCHMARK(BM_Draw)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_DrawReadbackOverlay(benchmark::State& state) {
+  const RenderScene sc = build_scene(snapshot5000(), hd());
+  GlRenderer r(sc.width, sc.height);
+  r.draw(sc);
+  for (auto _ : state) {
+    Image img = r.render(sc);
+    benchmark::DoNotOptimize(img.pixels.data());
+  }
+}
+BENCHMARK(BM_DrawReadbackOverlay)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_EncodePng(benchmark::State& state) {
+  const RenderScene sc = build_scene(snapshot5000(), hd());
+  GlRenderer r(sc.width, sc.height);
+  const Image img = r.render(sc);
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    const auto png = encode_png(img, static_cast<int>(state.range(0)));
+    bytes = png.size();
+    benchmark::DoNotOptimize(png.data());
+  }
+  state.counters["png_kB"] = bytes / 1024.0;
+}
+BENCHMARK(BM_EncodePng)->Arg(1)->Arg(3)->Arg(6)->Unit(benchmark::kMillisecond);
+
+// Caller-side cost of FrameWriter::write at steady state: scene (reused buffers) + draw +
+// read-back + overlay + queueing, with PNG encoding (level 3) on the writer's thread. The writer is
+// created before the timed loop; the final wait for the last PNGs is outside it.
+void BM_FrameWriterWrite(benchmark::State& state) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("breaksim_bench_frames_" + std::to_string(::getpid()));
+  {
+    FrameWriter w(dir, hd());
+    w.write(snapshot5000());  // warm-up
+    for (auto _ : state) w.write(snapshot5000());
+    w.finish();
+  }
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_FrameWriterWrite)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(10);
+
+}  // namespace
+
+BENCHMARK_MAIN();
