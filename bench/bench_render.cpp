@@ -20,7 +20,6 @@ const Snapshot& snapshot5000() {
   static const Snapshot s = [] {
     DemoSceneOptions o;
     o.fragments = 5000;
-    o.spread = 60e-3;
     return make_demo_snapshot(o);
   }();
   return s;

@@ -85,11 +85,19 @@ ConvexPolyhedron random_cell(double size, int planes, std::uint64_t seed) {
   return scaled(p, size / 2.0);
 }
 
+static Snapshot make_demo_snapshot_impl(const DemoSceneOptions& o);
+
 Snapshot make_demo_snapshot(const DemoSceneOptions& o) {
   if (o.fragments < 0 || o.fragments > 1000000) throw InputError("demo scene: fragments must be in 0..1000000");
   if (o.planes < 0 || o.planes > 200) throw InputError("demo scene: planes must be in 0..200");
   if (o.parents < 1) throw InputError("demo scene: parents must be >= 1");
-  if (!(o.size > 0) || !(o.spread > 0)) throw InputError("demo scene: size and spread must be positive");
+  if (!(o.size > 0) || !(o.spread >= 0)) throw InputError("demo scene: size must be positive and spread >= 0");
+  DemoSceneOptions o_ = o;
+  if (o_.spread == 0) o_.spread = 20e-3 * std::max(1.0, std::cbrt(o.fragments / 60.0));
+  return make_demo_snapshot_impl(o_);
+}
+
+static Snapshot make_demo_snapshot_impl(const DemoSceneOptions& o) {
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::normal_distribution<double> g;

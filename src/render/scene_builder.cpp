@@ -418,7 +418,7 @@ void build_scene(const Snapshot& snap, const RenderSettings& st, RenderScene& sc
       lg.title = "energy (J/kg)";
       lg.unit = "J/kg";
       lg.min = r.lo, lg.max = r.hi;
-      for (int i = 0; i < 3; ++i) lg.entries.push_back({fmt("%.3g", r.lo + (r.hi - r.lo) * i / 2.0), viridis(i / 2.0)});
+      for (int i = 0; i < 3; ++i) lg.entries.push_back({fmt("%.4g", r.lo + (r.hi - r.lo) * i / 2.0), viridis(i / 2.0)});
       break;
     }
   }
