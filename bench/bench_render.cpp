@@ -106,6 +106,22 @@ void BM_FrameWriterWrite(benchmark::State& state) {
 }
 BENCHMARK(BM_FrameWriterWrite)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(10);
 
+// The same frame done synchronously on one thread (scene + draw + read-back + overlay + PNG
+// level 3 + write): the reference the background encoder is compared with.
+void BM_SynchronousFrame(benchmark::State& state) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("breaksim_bench_sync_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  GlRenderer r(hd().width, hd().height);
+  RenderScene sc;
+  int i = 0;
+  for (auto _ : state) {
+    build_scene(snapshot5000(), hd(), sc);
+    write_png(dir / frame_file_name(++i), r.render(sc), 3);
+  }
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_SynchronousFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(10);
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -17,6 +17,7 @@ struct RenderDemoOptions {
   int fragments = 60;
   std::string color_by = "parent";
   int width = 1280, height = 720;
+  int supersample = 1;
   std::uint64_t seed = 1;
 };
 
@@ -24,6 +25,7 @@ int run_render_demo(const RenderDemoOptions& o) {
   render::RenderSettings st;
   st.width = o.width;
   st.height = o.height;
+  st.supersample = o.supersample;
   st.color_mode = render::parse_color_mode(o.color_by);
   render::DemoSceneOptions d;
   d.fragments = o.fragments;
@@ -50,6 +52,8 @@ void add_render_demo_command(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"parent", "generation", "size", "energy"}))->capture_default_str();
   c->add_option("--width", o->width, "Image width (px)")->check(CLI::Range(16, 8192))->capture_default_str();
   c->add_option("--height", o->height, "Image height (px)")->check(CLI::Range(16, 8192))->capture_default_str();
+  c->add_option("--supersample", o->supersample, "Antialiasing: draw at k x the size and average (1..4)")
+      ->check(CLI::Range(1, 4))->capture_default_str();
   c->add_option("--seed", o->seed, "Seed of the synthetic scene")->capture_default_str();
   c->callback([o, &exit_code] { exit_code = run_render_demo(*o); });
 }

@@ -114,7 +114,7 @@ FrameWriter::FrameWriter(const fs::path& dir, const RenderSettings& settings, co
     for (const auto& e : fs::directory_iterator(dir, ec))
       if (e.is_regular_file() && std::regex_match(e.path().filename().string(), kFrame)) fs::remove(e.path(), ec);
   }
-  m.renderer = std::make_unique<GlRenderer>(settings.width, settings.height);
+  m.renderer = std::make_unique<GlRenderer>(settings.width, settings.height, settings.supersample);
   m.worker = std::thread([&m] { m.run(); });
 }
 

@@ -60,7 +60,9 @@ GLuint compile(GLenum type, const char* src) {
 }  // namespace
 
 struct GlRenderer::Impl {
-  int width = 0, height = 0;
+  int width = 0, height = 0;  // output image
+  int ss = 1;                 // supersampling factor
+  int bw = 0, bh = 0;         // drawing buffer: ss * (width, height)
   OSMesaContext ctx = nullptr;
   std::vector<std::uint8_t> buffer;  // RGBA, bottom-up rows (OpenGL convention)
   GLuint program = 0, vao = 0, vbo = 0;
@@ -68,23 +70,27 @@ struct GlRenderer::Impl {
   std::size_t vbo_capacity = 0;
 
   void make_current() {
-    if (!OSMesaMakeCurrent(ctx, buffer.data(), GL_UNSIGNED_BYTE, width, height))
+    if (!OSMesaMakeCurrent(ctx, buffer.data(), GL_UNSIGNED_BYTE, bw, bh))
       throw std::runtime_error("renderer: OSMesaMakeCurrent failed");
   }
 };
 
-GlRenderer::GlRenderer(int width, int height) : impl_(std::make_unique<Impl>()) {
-  if (width < 16 || width > 8192 || height < 16 || height > 8192)
-    throw std::invalid_argument("GlRenderer: size must be 16..8192 px");
+GlRenderer::GlRenderer(int width, int height, int supersample) : impl_(std::make_unique<Impl>()) {
+  if (width < 16 || height < 16 || supersample < 1 || supersample > 4 || width * supersample > 8192 ||
+      height * supersample > 8192)
+    throw std::invalid_argument("GlRenderer: size must be 16..8192 px (times supersample 1..4)");
   Impl& m = *impl_;
   m.width = width;
   m.height = height;
+  m.ss = supersample;
+  m.bw = width * supersample;
+  m.bh = height * supersample;
   const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
                          OSMESA_PROFILE, OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
                          OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
   m.ctx = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!m.ctx) throw std::runtime_error("renderer: OSMesa could not create an OpenGL 3.3 core-profile context");
-  m.buffer.resize(4 * static_cast<std::size_t>(width) * height);
+  m.buffer.resize(4 * static_cast<std::size_t>(m.bw) * m.bh);
   m.make_current();
 
   const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader), fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
@@ -126,12 +132,12 @@ GlRenderer::GlRenderer(int width, int height) : impl_(std::make_unique<Impl>()) 
   glEnable(GL_CULL_FACE);  // faces are CCW seen from outside
   glCullFace(GL_BACK);
   glFrontFace(GL_CCW);
-  glViewport(0, 0, width, height);
+  glViewport(0, 0, m.bw, m.bh);
 }
 
 GlRenderer::~GlRenderer() {
   if (!impl_ || !impl_->ctx) return;
-  if (OSMesaMakeCurrent(impl_->ctx, impl_->buffer.data(), GL_UNSIGNED_BYTE, impl_->width, impl_->height)) {
+  if (OSMesaMakeCurrent(impl_->ctx, impl_->buffer.data(), GL_UNSIGNED_BYTE, impl_->bw, impl_->bh)) {
     glDeleteBuffers(1, &impl_->vbo);
     glDeleteVertexArrays(1, &impl_->vao);
     glDeleteProgram(impl_->program);
@@ -151,8 +157,8 @@ std::string GlRenderer::description() const {
 
 void GlRenderer::draw(const RenderScene& sc) {
   Impl& m = *impl_;
-  if (sc.width != m.width || sc.height != m.height)
-    throw std::invalid_argument("GlRenderer: scene size differs from the renderer's");
+  if (sc.width != m.width || sc.height != m.height || sc.supersample != m.ss)
+    throw std::invalid_argument("GlRenderer: scene size or supersampling differs from the renderer's");
   m.make_current();
   glClearColor(sc.background.r / 255.f, sc.background.g / 255.f, sc.background.b / 255.f, 1.f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
@@ -173,7 +179,7 @@ void GlRenderer::draw(const RenderScene& sc) {
     const Eigen::Vector3f L = sc.light.direction_world.normalized().cast<float>();
     glUniform3f(m.u_light, L.x(), L.y(), L.z());
     glUniform1f(m.u_ambient, static_cast<float>(sc.light.ambient));
-    glUniform1f(m.u_half_width, static_cast<float>(sc.edge_width / 2));
+    glUniform1f(m.u_half_width, static_cast<float>(sc.edge_width * m.ss / 2));
     glUniform1f(m.u_darkening, static_cast<float>(sc.edge_darkening));
     glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(n));
   }
@@ -186,14 +192,28 @@ Image GlRenderer::render(const RenderScene& sc) {
   draw(sc);
   const Impl& m = *impl_;
   Image img(m.width, m.height);
-  // The OSMesa buffer is bottom-up: row 0 is the bottom of the image.
+  // The OSMesa buffer is bottom-up: row 0 is the bottom of the image. With supersampling, each
+  // output pixel is the mean of an ss x ss block.
+  const int ss = m.ss, n = ss * ss;
   for (int y = 0; y < m.height; ++y) {
-    const std::uint8_t* src = &m.buffer[4 * static_cast<std::size_t>(m.height - 1 - y) * m.width];
     std::uint8_t* dst = &img.pixels[3 * static_cast<std::size_t>(y) * m.width];
+    if (ss == 1) {
+      const std::uint8_t* src = &m.buffer[4 * static_cast<std::size_t>(m.height - 1 - y) * m.width];
+      for (int x = 0; x < m.width; ++x) {
+        dst[3 * x] = src[4 * x];
+        dst[3 * x + 1] = src[4 * x + 1];
+        dst[3 * x + 2] = src[4 * x + 2];
+      }
+      continue;
+    }
     for (int x = 0; x < m.width; ++x) {
-      dst[3 * x] = src[4 * x];
-      dst[3 * x + 1] = src[4 * x + 1];
-      dst[3 * x + 2] = src[4 * x + 2];
+      unsigned sum[3] = {0, 0, 0};
+      for (int j = 0; j < ss; ++j) {
+        const std::uint8_t* src = &m.buffer[4 * (static_cast<std::size_t>(m.bh - 1 - (y * ss + j)) * m.bw + x * ss)];
+        for (int i = 0; i < ss; ++i)
+          for (int c = 0; c < 3; ++c) sum[c] += src[4 * i + c];
+      }
+      for (int c = 0; c < 3; ++c) dst[3 * x + c] = static_cast<std::uint8_t>((sum[c] + n / 2) / n);
     }
   }
   draw_overlay(img, sc.overlay);

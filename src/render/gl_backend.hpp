@@ -13,17 +13,18 @@ namespace breaksim::render {
 /// Not thread-safe: use one renderer per thread (each call makes its context current).
 class GlRenderer {
 public:
-  /// Creates the context for images of width x height px (each 16..8192). Throws
-  /// std::runtime_error if OSMesa cannot create a core-profile 3.3+ context.
-  GlRenderer(int width, int height);
+  /// Creates the context for images of width x height px (each 16..8192), drawn at
+  /// `supersample` (1..4) times that size and averaged down. Throws std::runtime_error if OSMesa
+  /// cannot create a core-profile 3.3+ context.
+  GlRenderer(int width, int height, int supersample = 1);
   ~GlRenderer();
   GlRenderer(const GlRenderer&) = delete;
   GlRenderer& operator=(const GlRenderer&) = delete;
 
   /// Draws the meshes (flat shading: directional light + ambient, darkened polygon edges),
   /// reads the buffer back (flipped to top-down rows) and draws the overlay (legend, colour
-  /// bar, annotations) on it. The scene's size must equal the renderer's (else
-  /// std::invalid_argument).
+  /// bar, annotations) on it. The scene's size and supersampling must equal the renderer's
+  /// (else std::invalid_argument).
   Image render(const RenderScene& scene);
 
   /// Draws only the 3D part into the context (no read-back, no overlay): for timing.

@@ -14,11 +14,14 @@ struct Image {
   std::vector<std::uint8_t> pixels;  ///< size 3 * width * height
 
   Image() = default;
+  /// A w x h image (unit: px) filled with `fill`.
   Image(int w, int h, Rgb8 fill = {});
+  /// Pixel at column x, row y (0,0 = top left); no bounds check.
   Rgb8 at(int x, int y) const {
     const std::uint8_t* p = &pixels[3 * (static_cast<std::size_t>(y) * width + x)];
     return {p[0], p[1], p[2]};
   }
+  /// Sets the pixel at column x, row y; no bounds check.
   void set(int x, int y, Rgb8 c) {
     std::uint8_t* p = &pixels[3 * (static_cast<std::size_t>(y) * width + x)];
     p[0] = c.r;

@@ -353,6 +353,7 @@ void build_scene(const Snapshot& snap, const RenderSettings& st, RenderScene& sc
   sc.scale_bar_length = 0;
   sc.width = st.width;
   sc.height = st.height;
+  sc.supersample = st.supersample;
   sc.background = st.background;
   sc.edge_width = st.edge_width;
   sc.edge_darkening = st.edge_darkening;

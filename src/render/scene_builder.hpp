@@ -29,6 +29,7 @@ static_assert(sizeof(Vertex) == 32);
 /// Triangles of one body or of the anvil: a range of RenderScene::vertices (3 consecutive
 /// vertices per triangle, CCW seen from outside).
 struct Mesh {
+  /// A body of the snapshot, or the anvil.
   enum class Kind { Body, Anvil };
   Kind kind = Kind::Body;
   std::int64_t body_id = -1;      ///< BodyState::id, or -1 for the anvil
@@ -60,29 +61,34 @@ struct Light {
 
 /// What the colours mean.
 struct Legend {
+  /// None: no legend; Discrete: swatches (parent, generation); Continuous: a colour bar (size, energy).
   enum class Kind { None, Discrete, Continuous };
+  /// One swatch, or one labelled tick of the colour bar.
   struct Entry {
     std::string label;
     Rgb8 color;
   };
   Kind kind = Kind::None;
   std::string title;           ///< e.g. "sieve size (mm)"
-  std::vector<Entry> entries;  ///< Discrete: one swatch each
+  std::vector<Entry> entries;  ///< Discrete: one swatch each; Continuous: ticks from min (first) to max (last)
   double min = 0.0, max = 0.0; ///< Continuous: range of the quantity (its SI unit)
   std::string unit;            ///< Continuous: SI unit of min/max ("m", "J/kg")
 };
 
 /// 2D overlay primitives in pixels, origin at the top-left corner, y down.
+/// A filled rectangle (unit: px).
 struct OverlayRect {
   int x = 0, y = 0, w = 0, h = 0;
   Rgb8 color;
 };
+/// One line of text in the embedded 5 x 7 font.
 struct OverlayText {
   int x = 0, y = 0;  ///< top-left corner of the first glyph (unit: px)
   std::string text;  ///< printable ASCII
   Rgb8 color;
   int scale = 1;     ///< glyph pixel size: each glyph is 5 x 7 cells of scale x scale px
 };
+/// What is drawn over the 3D image: legend, colour bar, annotations, scale bar.
 struct Overlay {
   std::vector<OverlayRect> rects;  ///< drawn first, in order
   std::vector<OverlayText> texts;  ///< drawn over the rects
@@ -91,6 +97,7 @@ struct Overlay {
 /// Everything a backend needs to draw one frame.
 struct RenderScene {
   int width = 0, height = 0;  ///< image size (unit: px)
+  int supersample = 1;        ///< drawn at supersample x (width, height), then averaged down
   Rgb8 background;
   /// Every triangle vertex of the frame, in one buffer (one upload, no per-body allocation).
   std::vector<Vertex> vertices;

@@ -42,6 +42,9 @@ void validate(const RenderSettings& s) {
   if (!finite(s.light_direction) || s.light_direction.norm() == 0) bad("light_direction must be finite and non-zero");
   if (!(s.ambient >= 0 && s.ambient <= 1)) bad("ambient must be in [0, 1]");
   if (!(s.edge_width >= 0 && s.edge_width <= 16)) bad("edge_width must be in [0, 16] px");
+  if (s.supersample < 1 || s.supersample > 4) bad("supersample must be 1..4");
+  if (static_cast<long>(s.width) * s.supersample > 8192 || static_cast<long>(s.height) * s.supersample > 8192)
+    bad("width and height times supersample must not exceed 8192 px");
   if (!(s.edge_darkening >= 0 && s.edge_darkening <= 1)) bad("edge_darkening must be in [0, 1]");
   const bool has_min = !std::isnan(s.color_min), has_max = !std::isnan(s.color_max);
   if ((has_min && !std::isfinite(s.color_min)) || (has_max && !std::isfinite(s.color_max)))

@@ -61,6 +61,10 @@ struct RenderSettings {
   double edge_width = 1.5;       ///< width of the dark polygon edges (unit: px; 0 = no edges), 0..16
   double edge_darkening = 0.45;  ///< edge colour = face colour * (1 - edge_darkening) (dimensionless, 0..1)
 
+  /// Supersampling: draw at supersample x the resolution and average supersample^2 pixels per
+  /// output pixel, smoothing silhouettes (dimensionless, 1..4; the drawing cost grows as its square).
+  int supersample = 1;
+
   bool annotations = true;  ///< time, body and fines counts (top left) and a scale bar (bottom left)
   bool legend = true;       ///< legend or colour bar (top right)
 };

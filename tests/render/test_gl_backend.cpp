@@ -130,6 +130,34 @@ TEST(GlBackend, CubeSilhouetteMatchesTheProjection) {
   EXPECT_NEAR(mid.b, want.b, 1);
 }
 
+TEST(GlBackend, SupersamplingKeepsTheSilhouetteAndSmoothsItsBorder) {
+  RenderSettings st = face_on();
+  st.supersample = 2;
+  GlRenderer r(W, H, 2);
+  const Vec3 c(0.03, 0, 0.02);  // off-centre by less than half an edge: only the front face shows
+  const Image img = r.render(build_scene(unit_cube_at(c), st));
+  ASSERT_EQ(img.width, W);
+  ASSERT_EQ(img.height, H);
+  // Coverage-weighted area: background 0, body colour 1, border pixels in between.
+  const Rgb8 mid = img.at(static_cast<int>(projected_cube(c).cx), static_cast<int>(projected_cube(c).cy));
+  double area = 0;
+  int partial = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const double cov = std::clamp((img.at(x, y).r - st.background.r) / double(mid.r - st.background.r), 0.0, 1.0);
+      area += cov;
+      partial += cov > 0.1 && cov < 0.9;
+    }
+  const Silhouette want = projected_cube(c);
+  EXPECT_NEAR(area, want.area, 0.01 * want.area);
+  EXPECT_GT(partial, 50) << "antialiased border";
+  const Image empty = r.render(build_scene(Snapshot{}, st));
+  for (int y = 0; y < H; y += 7)
+    for (int x = 0; x < W; x += 7) ASSERT_EQ(empty.at(x, y), st.background);
+  st.supersample = 1;
+  EXPECT_THROW(r.render(build_scene(Snapshot{}, st)), std::invalid_argument);
+}
+
 TEST(GlBackend, AmbientOnlyFaceIsDarkened) {
   GlRenderer r(W, H);
   RenderSettings st = face_on();
