@@ -1,6 +1,8 @@
 // Renderer speed: a 1280x720 frame of 5,000 Voronoi-like fragments (~20-30 faces each) above an
 // anvil. Scene building, drawing (upload + rasterise, OSMesa llvmpipe), read-back and PNG
 // encoding are timed separately; the last benchmark times the frame writer's caller side.
+// "Time" is wall time, "CPU" the CPU time of the whole process (all llvmpipe and encoder threads),
+// which depends much less on what else runs on a shared machine.
 // Run: ./build/bench/bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -43,7 +45,7 @@ void BM_BuildScene(benchmark::State& state) {
   }
   scene_counters(state, s, build_scene(s, hd()));
 }
-BENCHMARK(BM_BuildScene)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BuildScene)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 
 // What a frame loop does: the scene's buffers are reused from frame to frame.
 void BM_BuildSceneReused(benchmark::State& state) {
@@ -55,7 +57,7 @@ void BM_BuildSceneReused(benchmark::State& state) {
     benchmark::DoNotOptimize(sc.vertices.data());
   }
 }
-BENCHMARK(BM_BuildSceneReused)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BuildSceneReused)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 
 void BM_Draw(benchmark::State& state) {
   const RenderScene sc = build_scene(snapshot5000(), hd());
@@ -64,7 +66,7 @@ void BM_Draw(benchmark::State& state) {
   for (auto _ : state) r.draw(sc);
   scene_counters(state, snapshot5000(), sc);
 }
-BENCHMARK(BM_Draw)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Draw)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_DrawReadbackOverlay(benchmark::State& state) {
   const RenderScene sc = build_scene(snapshot5000(), hd());
@@ -75,7 +77,7 @@ void BM_DrawReadbackOverlay(benchmark::State& state) {
     benchmark::DoNotOptimize(img.pixels.data());
   }
 }
-BENCHMARK(BM_DrawReadbackOverlay)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DrawReadbackOverlay)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_EncodePng(benchmark::State& state) {
   const RenderScene sc = build_scene(snapshot5000(), hd());
@@ -89,7 +91,7 @@ void BM_EncodePng(benchmark::State& state) {
   }
   state.counters["png_kB"] = bytes / 1024.0;
 }
-BENCHMARK(BM_EncodePng)->Arg(1)->Arg(3)->Arg(6)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EncodePng)->Arg(1)->Arg(3)->Arg(6)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 
 // Caller-side cost of FrameWriter::write at steady state: scene (reused buffers) + draw +
 // read-back + overlay + queueing, with PNG encoding (level 3) on the writer's thread. The writer is
@@ -104,7 +106,7 @@ void BM_FrameWriterWrite(benchmark::State& state) {
   }
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_FrameWriterWrite)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(10);
+BENCHMARK(BM_FrameWriterWrite)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime()->Iterations(10);
 
 // The same frame done synchronously on one thread (scene + draw + read-back + overlay + PNG
 // level 3 + write): the reference the background encoder is compared with.
@@ -120,7 +122,7 @@ void BM_SynchronousFrame(benchmark::State& state) {
   }
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_SynchronousFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(10);
+BENCHMARK(BM_SynchronousFrame)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime()->Iterations(10);
 
 }  // namespace
 
