@@ -22,6 +22,7 @@ const Snapshot& snapshot5000() {
   static const Snapshot s = [] {
     DemoSceneOptions o;
     o.fragments = 5000;
+    o.planes = 40;  // ~26 faces per cell, mid-range of typical Voronoi cells
     return make_demo_snapshot(o);
   }();
   return s;

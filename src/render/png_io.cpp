@@ -1,5 +1,6 @@
 #include "render/png_io.hpp"
 
+#include <cerrno>
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>

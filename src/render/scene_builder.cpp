@@ -155,13 +155,14 @@ struct ColorRange {
   double lo, hi;
 };
 
-ColorRange color_range(const Snapshot& s, const RenderSettings& st, double (*value)(const BodyState&)) {
+// Range of a quantity over the bodies (`empty` if there are none), overridden by the settings.
+ColorRange color_range(const Snapshot& s, const RenderSettings& st, double (*value)(const BodyState&), ColorRange empty) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const BodyState& b : s.bodies) {
     lo = std::min(lo, value(b));
     hi = std::max(hi, value(b));
   }
-  if (s.bodies.empty()) lo = 0, hi = 1;
+  if (s.bodies.empty()) lo = empty.lo, hi = empty.hi;
   if (!std::isnan(st.color_min)) lo = st.color_min;
   if (!std::isnan(st.color_max)) hi = st.color_max;
   return {lo, hi};
@@ -382,7 +383,7 @@ void build_scene(const Snapshot& snap, const RenderSettings& st, RenderScene& sc
       break;
     }
     case ColorMode::Generation: {
-      const ColorRange r = color_range(snap, st, generation_of);
+      const ColorRange r = color_range(snap, st, generation_of, {0, 1});
       const int g0 = static_cast<int>(std::floor(r.lo)), g1 = static_cast<int>(std::ceil(r.hi));
       for (std::size_t i = 0; i < snap.bodies.size(); ++i)
         colors[i] = viridis(unit_position(snap.bodies[i].generation, {double(g0), double(g1)}, false));
@@ -396,7 +397,7 @@ void build_scene(const Snapshot& snap, const RenderSettings& st, RenderScene& sc
       for (const BodyState& b : snap.bodies)
         if (!(b.sieve_size > 0) || !std::isfinite(b.sieve_size))
           throw InputError("snapshot: body " + std::to_string(b.id) + ": sieve_size must be positive to colour by size");
-      const ColorRange r = color_range(snap, st, size_of);
+      const ColorRange r = color_range(snap, st, size_of, {1e-3, 1e-2});
       if (!(r.lo > 0)) throw InputError("render settings: color_min must be positive for colour by size (log scale)");
       for (std::size_t i = 0; i < snap.bodies.size(); ++i) colors[i] = viridis(unit_position(snap.bodies[i].sieve_size, r, true));
       lg.kind = Legend::Kind::Continuous;
@@ -413,7 +414,7 @@ void build_scene(const Snapshot& snap, const RenderSettings& st, RenderScene& sc
       for (const BodyState& b : snap.bodies)
         if (!std::isfinite(b.absorbed_energy))
           throw InputError("snapshot: body " + std::to_string(b.id) + ": absorbed_energy is not finite");
-      const ColorRange r = color_range(snap, st, energy_of);
+      const ColorRange r = color_range(snap, st, energy_of, {0, 1000});
       for (std::size_t i = 0; i < snap.bodies.size(); ++i) colors[i] = viridis(unit_position(snap.bodies[i].absorbed_energy, r, false));
       lg.kind = Legend::Kind::Continuous;
       lg.title = "energy (J/kg)";

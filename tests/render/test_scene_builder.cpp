@@ -285,6 +285,12 @@ TEST(SceneBuilder, BadInputIsAnInputError) {
   st.color_mode = ColorMode::Size;
   EXPECT_THROW(build_scene(bad, st), InputError);
   EXPECT_THROW(parse_color_mode("rainbow"), InputError);
+  for (ColorMode m : {ColorMode::Parent, ColorMode::Generation, ColorMode::Size, ColorMode::Energy}) {
+    RenderSettings ok;
+    ok.color_mode = m;
+    EXPECT_NO_THROW(build_scene(Snapshot{}, ok)) << "an empty snapshot in mode " << to_string(m);
+    EXPECT_EQ(parse_color_mode(to_string(m)), m);
+  }
   try {
     bad = s;
     bad.bodies[0].shape.faces[0][0] = 99;
