@@ -4,6 +4,8 @@
 // "Time" is wall time, "CPU" the CPU time of the whole process (all llvmpipe and encoder threads),
 // which depends much less on what else runs on a shared machine.
 // Run: ./build/bench/bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// and again with MALLOC_TRIM_THRESHOLD_=1073741824 in the environment, which is what
+// retain_freed_memory() (called by FrameWriter by default) sets.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -100,7 +102,9 @@ BENCHMARK(BM_EncodePng)->Arg(1)->Arg(3)->Arg(6)->Unit(benchmark::kMillisecond)->
 void BM_FrameWriterWrite(benchmark::State& state) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("breaksim_bench_frames_" + std::to_string(::getpid()));
   {
-    FrameWriter w(dir, hd());
+    FrameWriterOptions fo;
+    fo.retain_freed_memory = false;  // the allocator setting is chosen for the whole run (see README)
+    FrameWriter w(dir, hd(), fo);
     w.write(snapshot5000());  // warm-up
     for (auto _ : state) w.write(snapshot5000());
     w.finish();

@@ -115,6 +115,7 @@ FrameWriter::FrameWriter(const fs::path& dir, const RenderSettings& settings, co
     for (const auto& e : fs::directory_iterator(dir, ec))
       if (e.is_regular_file() && std::regex_match(e.path().filename().string(), kFrame)) fs::remove(e.path(), ec);
   }
+  if (options.retain_freed_memory) render::retain_freed_memory();
   m.renderer = std::make_unique<GlRenderer>(settings.width, settings.height, settings.supersample);
   m.worker = std::thread([&m] { m.run(); });
 }

@@ -1,6 +1,9 @@
 #include "render/gl_backend.hpp"
 
+#include <climits>
+#include <algorithm>
 #include <cstring>
+#include <malloc.h>
 #include <stdexcept>
 #include <vector>
 
@@ -218,6 +221,10 @@ Image GlRenderer::render(const RenderScene& sc) {
   }
   draw_overlay(img, sc.overlay);
   return img;
+}
+
+void retain_freed_memory(std::size_t bytes) {
+  mallopt(M_TRIM_THRESHOLD, static_cast<int>(std::min<std::size_t>(bytes, INT_MAX)));
 }
 
 void draw_overlay(Image& img, const Overlay& o) {
