@@ -44,8 +44,8 @@ private:
 /// Makes glibc's allocator keep up to `bytes` of freed memory at the top of the heap instead of
 /// returning it to the system after every free (mallopt M_TRIM_THRESHOLD). llvmpipe allocates and
 /// frees tens of MB per frame; where page faults are slow (virtual machines) the default trimming
-/// makes every frame fault that memory in again: measured 122 -> 60 ms per draw of 468k
-/// triangles on the 2-core development VM. Process-wide; FrameWriter calls it unless told not to.
+/// makes every frame fault that memory in again (on the development VM it halved the drawing
+/// time of 468k triangles; README, Speed). Process-wide; FrameWriter calls it unless told not to.
 void retain_freed_memory(std::size_t bytes = std::size_t(1) << 30);
 
 /// Draws the overlay (rects, then texts) of a scene onto an image (pure CPU).
