@@ -4,8 +4,8 @@
 // "Time" is wall time, "CPU" the CPU time of the whole process (all llvmpipe and encoder threads),
 // which depends much less on what else runs on a shared machine.
 // Run: ./build/bench/bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-// and again with MALLOC_TRIM_THRESHOLD_=1073741824 in the environment, which is what
-// retain_freed_memory() (called by FrameWriter by default) sets.
+// and again with MALLOC_TRIM_THRESHOLD_=1073741824 MALLOC_MMAP_THRESHOLD_=268435456 in the
+// environment, which is what retain_freed_memory() (called by FrameWriter by default) sets.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>

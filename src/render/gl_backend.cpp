@@ -225,6 +225,8 @@ Image GlRenderer::render(const RenderScene& sc) {
 
 void retain_freed_memory(std::size_t bytes) {
   mallopt(M_TRIM_THRESHOLD, static_cast<int>(std::min<std::size_t>(bytes, INT_MAX)));
+  // Blocks up to 256 MB (vertex buffers, images) from the heap too, not from fresh mmaps.
+  mallopt(M_MMAP_THRESHOLD, static_cast<int>(std::min<std::size_t>(bytes, std::size_t(256) << 20)));
 }
 
 void draw_overlay(Image& img, const Overlay& o) {

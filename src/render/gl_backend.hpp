@@ -42,10 +42,12 @@ private:
 };
 
 /// Makes glibc's allocator keep up to `bytes` of freed memory at the top of the heap instead of
-/// returning it to the system after every free (mallopt M_TRIM_THRESHOLD). llvmpipe allocates and
-/// frees tens of MB per frame; where page faults are slow (virtual machines) the default trimming
-/// makes every frame fault that memory in again (on the development VM it halved the drawing
-/// time of 468k triangles; README, Speed). Process-wide; FrameWriter calls it unless told not to.
+/// returning it to the system after every free (mallopt M_TRIM_THRESHOLD), and serve blocks up
+/// to min(bytes, 256 MB) from the heap rather than from fresh mmaps (M_MMAP_THRESHOLD).
+/// llvmpipe allocates and frees tens of MB per frame; where page faults are slow (virtual
+/// machines) the default trimming makes every frame fault that memory in again (on the
+/// development VM it halved the drawing time of 468k triangles; README, Speed).
+/// Process-wide; FrameWriter calls it unless told not to.
 void retain_freed_memory(std::size_t bytes = std::size_t(1) << 30);
 
 /// Draws the overlay (rects, then texts) of a scene onto an image (pure CPU).
