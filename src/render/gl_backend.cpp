@@ -76,6 +76,16 @@ struct GlRenderer::Impl {
     if (!OSMesaMakeCurrent(ctx, buffer.data(), GL_UNSIGNED_BYTE, bw, bh))
       throw std::runtime_error("renderer: OSMesaMakeCurrent failed");
   }
+  // Releases the GL objects and the context (also when the constructor fails half-way).
+  ~Impl() {
+    if (!ctx) return;
+    if (OSMesaMakeCurrent(ctx, buffer.data(), GL_UNSIGNED_BYTE, bw, bh)) {
+      if (vbo) glDeleteBuffers(1, &vbo);
+      if (vao) glDeleteVertexArrays(1, &vao);
+      if (program) glDeleteProgram(program);
+    }
+    OSMesaDestroyContext(ctx);
+  }
 };
 
 GlRenderer::GlRenderer(int width, int height, int supersample) : impl_(std::make_unique<Impl>()) {
@@ -108,7 +118,6 @@ GlRenderer::GlRenderer(int width, int height, int supersample) : impl_(std::make
   if (!ok) {
     char log[2048];
     glGetProgramInfoLog(m.program, sizeof log, nullptr, log);
-    OSMesaDestroyContext(m.ctx);
     throw std::runtime_error(std::string("renderer: shader link failed: ") + log);
   }
   m.u_mvp = glGetUniformLocation(m.program, "u_mvp");
@@ -138,15 +147,7 @@ GlRenderer::GlRenderer(int width, int height, int supersample) : impl_(std::make
   glViewport(0, 0, m.bw, m.bh);
 }
 
-GlRenderer::~GlRenderer() {
-  if (!impl_ || !impl_->ctx) return;
-  if (OSMesaMakeCurrent(impl_->ctx, impl_->buffer.data(), GL_UNSIGNED_BYTE, impl_->bw, impl_->bh)) {
-    glDeleteBuffers(1, &impl_->vbo);
-    glDeleteVertexArrays(1, &impl_->vao);
-    glDeleteProgram(impl_->program);
-  }
-  OSMesaDestroyContext(impl_->ctx);
-}
+GlRenderer::~GlRenderer() = default;
 
 int GlRenderer::width() const { return impl_->width; }
 int GlRenderer::height() const { return impl_->height; }
