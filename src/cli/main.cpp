@@ -9,6 +9,7 @@
 #include "cli/cmd_fragment.hpp"
 #include "cli/cmd_study.hpp"
 #include "cli/cmd_validate.hpp"
+#include "cli/cmd_render_demo.hpp"
 #include "core/error.hpp"
 
 int main(int argc, char** argv) {
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
   breaksim::cli::add_fragment_study_command(app, exit_code);
   breaksim::cli::add_validate_command(app, exit_code);
   breaksim::cli::add_study_command(app, exit_code);
+  breaksim::cli::add_render_demo_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
