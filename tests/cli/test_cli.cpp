@@ -160,6 +160,8 @@ TEST(CliFragment, StudyPrintsOneRowPerCase) {
   ASSERT_EQ(l.size(), 3u);
   EXPECT_EQ(l[0].substr(0, 40), "material,P,energy_J_per_kg,t10_target,me");
   EXPECT_EQ(run("fragment-study --seeds 0").code, 2);
+}
+
 // breaksim render-demo (renderer)
 TEST(CliRenderDemo, WritesOneFrameAndRejectsBadInput) {
   const std::string dir = "/tmp/breaksim_test_cli_render_" + std::to_string(::getpid());
@@ -181,8 +183,6 @@ TEST(CliRenderDemo, WritesOneFrameAndRejectsBadInput) {
   EXPECT_EQ(run("render-demo --out " + dir + " --width 4").code, 2);
   EXPECT_EQ(run("render-demo").code, 2);
 }
-
-}  // namespace
 
 // ---- breaksim drop ----
 
@@ -287,3 +287,5 @@ TEST(CliValidate, ReducedValidationHasTheStructureAndIsConsistentWithTheModel) {
   EXPECT_FALSE(std::filesystem::exists(dir + "_x"));
   std::filesystem::remove_all(dir);
 }
+
+}  // namespace
