@@ -5,7 +5,10 @@
 #include <memory>
 #include <unistd.h>
 
+#include "cli/drop_frames.hpp"
 #include "cli/drop_report.hpp"
+#include "render/frame_writer.hpp"
+#include "render/settings.hpp"
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
 #include "core/units.hpp"
@@ -19,6 +22,8 @@ namespace {
 struct DropOptions {
   std::string scene, out, material, size, shape, energy, velocity, height, after, vtk, vtk_interval = "0.1ms";
   std::string d_min, time_limit;
+  std::string frames, frame_interval = "0.1ms", color_by = "parent", video;
+  int frame_width = 1280, frame_height = 720;
   double probability = -1;
   int count = 0, threads = 0;
   long long seed = -1;
@@ -54,7 +59,31 @@ int run(const DropOptions& o) {
     sc.vtk_interval = parse_quantity(o.vtk_interval, Dimension::Time, "--vtk-interval");
     if (!(sc.vtk_interval > 0)) throw InputError("--vtk-interval: must be positive");
   }
-  sc.spec.snapshot_interval = o.vtk.empty() ? 0.0 : sc.vtk_interval;
+  double frame_interval = 0;
+  render::RenderSettings rs;
+  if (!o.frames.empty()) {
+    frame_interval = parse_quantity(o.frame_interval, Dimension::Time, "--frame-interval");
+    if (!(frame_interval > 0)) throw InputError("--frame-interval: must be positive");
+    if (!o.vtk.empty() && std::abs(frame_interval - sc.vtk_interval) > 1e-12 * frame_interval) {
+      throw InputError("--frame-interval and --vtk-interval: give the same interval when writing both");
+    }
+    rs.width = o.frame_width;
+    rs.height = o.frame_height;
+    rs.color_mode = render::parse_color_mode(o.color_by);
+    if (sc.camera_position) {
+      rs.camera_mode = render::CameraMode::Explicit;
+      rs.camera_position = *sc.camera_position;
+      rs.camera_target = *sc.camera_target;
+    }
+    if (sc.camera_fov > 0) rs.fov_y = sc.camera_fov;
+    render::check_writable_folder(o.frames);  // reported before the simulation starts
+    if (!o.video.empty() && render::find_on_path("ffmpeg").empty()) {
+      throw InputError("--video: ffmpeg is not installed (apt-get install ffmpeg); the frames alone need no ffmpeg");
+    }
+  } else if (!o.video.empty()) {
+    throw InputError("--video needs --frames DIR");
+  }
+  sc.spec.snapshot_interval = !o.frames.empty() ? frame_interval : (o.vtk.empty() ? 0.0 : sc.vtk_interval);
 
   // Validate every output location before the simulation starts.
   StagedDir out(o.out.empty() ? sc.out_dir : o.out);
@@ -75,6 +104,11 @@ int run(const DropOptions& o) {
   if (printed && tty) std::cerr << "\n";
   write_drop_outputs(out.staging(), sc, r);
   if (vtk) scene::write_vtk_series(vtk->staging(), r.snapshots, 3.0 * sc.spec.size);
+  if (!o.frames.empty()) {
+    const int n = write_drop_frames(o.frames, rs, r.snapshots, 3.0 * sc.spec.size);
+    std::cerr << "drop: " << n << " frames in " << o.frames << "\n";
+    if (!o.video.empty()) render::assemble_video(o.frames, o.video);
+  }
   out.commit();
   if (vtk) vtk->commit();
   int broken = 0;
@@ -107,6 +141,12 @@ void add_drop_command(CLI::App& app, int& exit_code) {
   c->add_option("--d-min", o->d_min, "Minimum fragment size (e.g. 0.25mm)");
   c->add_option("--vtk", o->vtk, "Also write VTK snapshots (ParaView) into this folder");
   c->add_option("--vtk-interval", o->vtk_interval, "Simulated time between VTK snapshots")->capture_default_str();
+  c->add_option("--frames", o->frames, "Write PNG frames (off-screen OpenGL) into this folder");
+  c->add_option("--frame-interval", o->frame_interval, "Simulated time between frames")->capture_default_str();
+  c->add_option("--color-by", o->color_by, "Frame colours: parent, generation, size or energy")->capture_default_str();
+  c->add_option("--frame-width", o->frame_width, "Frame width (px)")->capture_default_str();
+  c->add_option("--frame-height", o->frame_height, "Frame height (px)")->capture_default_str();
+  c->add_option("--video", o->video, "Assemble the frames into this video with ffmpeg (e.g. out.mp4)");
   c->add_flag("--quiet", o->quiet, "No progress line");
   c->callback([o, &exit_code] { exit_code = run(*o); });
 }

@@ -175,6 +175,23 @@ DropScene load_drop_scene(const std::string& path) {
     if (auto v = out->quantity_opt("vtk_interval", Dimension::Time)) sc.vtk_interval = *v;
     out->reject_unknown();
   }
+  if (auto cam = r.table_opt("camera")) {
+    auto vec = [&](const char* key) -> std::optional<Vec3> {
+      if (!cam->table_opt_exists(key)) return std::nullopt;
+      const auto v = cam->number_array(key, 3);
+      return Vec3(v[0], v[1], v[2]);
+    };
+    sc.camera_position = vec("position");
+    sc.camera_target = vec("target");
+    if (auto f = cam->number_opt("fov_deg")) {
+      if (!(*f > 0 && *f < 180)) throw InputError(cam->at("fov_deg") + ": must be in (0, 180) degrees");
+      sc.camera_fov = *f * M_PI / 180.0;
+    }
+    if (sc.camera_position.has_value() != sc.camera_target.has_value()) {
+      throw InputError(cam->at("position") + ": give both position and target (unit: m)");
+    }
+    cam->reject_unknown();
+  }
   if (auto st = r.table_opt("settings")) read_settings(*st, sc.spec.settings);
   r.reject_unknown();
   // The default energy belongs to the default material and size: re-resolve it if they changed.

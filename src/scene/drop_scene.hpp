@@ -17,6 +17,9 @@ struct DropScene {
   double vtk_interval = 0.0;          ///< VTK snapshot interval; 0 = none (unit: s)
   std::string source = "built-in default";  ///< where it came from, for reports
   std::string warning;                ///< e.g. a non-convex mesh replaced by its hull
+  /// Camera for frames ([camera] table); unset: automatic framing.
+  std::optional<Vec3> camera_position, camera_target;  ///< (unit: m)
+  double camera_fov = 0.0;            ///< vertical field of view; 0 = the renderer's default (unit: rad)
 };
 
 /// The built-in default: copper ore, 5.47 mm, the generic ore shape, 48 drops at the energy of

@@ -289,3 +289,22 @@ TEST(CliValidate, ReducedValidationHasTheStructureAndIsConsistentWithTheModel) {
 }
 
 }  // namespace
+
+namespace {
+TEST(CliDrop, FramesAreWrittenAndAnUnwritableFramesFolderIsReportedFirst) {
+  const std::string dir = temp_dir("drop_frames_out"), frames = temp_dir("drop_frames");
+  const Result r = run("drop --count 2 --energy 100 --after 0.1ms --frames " + frames +
+                       " --frame-interval 0.05ms --frame-width 160 --frame-height 90 --out " + dir);
+  ASSERT_EQ(r.code, 0);
+  EXPECT_TRUE(std::filesystem::exists(frames + "/frame_000001.png"));
+  EXPECT_TRUE(std::filesystem::exists(frames + "/frame_000002.png"));
+  EXPECT_EQ(read_text(frames + "/frame_000001.png").substr(1, 3), "PNG");
+  std::filesystem::remove_all(dir);
+  // Reported before the simulation starts: exit 2, no results folder.
+  EXPECT_EQ(run("drop --count 2 --frames /proc/breaksim_frames --out " + dir).code, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir));
+  EXPECT_EQ(run("drop --count 2 --frames " + frames + " --color-by rainbow --out " + dir).code, 2);
+  EXPECT_EQ(run("drop --count 2 --video x.mp4 --out " + dir).code, 2);  // --video needs --frames
+  std::filesystem::remove_all(frames);
+}
+}  // namespace
