@@ -29,7 +29,10 @@ MaterialResult run_validation(const scene::DropScene& base, const std::vector<do
   for (size_t k = 0; k < energies.size(); ++k) {
     scene::DropScene sc = base;
     sc.spec.count = particles;
-    sc.spec.seed = base.spec.seed * 1000003ULL + k;
+    // Independent drops per material and energy: the seed mixes both in.
+    std::uint64_t name_hash = 1469598103934665603ULL;
+    for (char ch : out.material) name_hash = (name_hash ^ static_cast<unsigned char>(ch)) * 1099511628211ULL;
+    sc.spec.seed = (base.spec.seed * 1000003ULL + k) ^ name_hash;
     scene::ImpactChoice c;
     c.energy = energies[k];
     scene::apply_impact(sc, c, "validation energy");
