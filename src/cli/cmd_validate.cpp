@@ -212,7 +212,8 @@ int run_repeated(const ValidateOptions& o, const std::vector<model::Material>& m
   nlohmann::ordered_json j;
   j["mode"] = "repeated";
   std::ostringstream csv;
-  csv << "material,fraction_of_E50,particle,fracture_energy_J_per_kg,absorbed_J_per_kg,impacts_simulated,impacts_model\n";
+  csv << "material,fraction_of_E50,particle,fracture_energy_J_per_kg,absorbed_J_per_kg,impacts_simulated,impacts_model,"
+         "impacts_model_nominal\n";
   const auto t0 = std::chrono::steady_clock::now();
   for (const model::Material& mat : mats) {
     for (double f : fractions) {
@@ -220,7 +221,7 @@ int run_repeated(const ValidateOptions& o, const std::vector<model::Material>& m
       const double Ek = f * model::e50(mat, L);
       const double v = std::sqrt(2 * Ek);
       int agree = 0, n_broken = 0;
-      std::vector<int> hist_sim(o.max_impacts + 2, 0), hist_model(o.max_impacts + 2, 0);
+      std::vector<int> hist_sim(o.max_impacts + 2, 0), hist_model(o.max_impacts + 2, 0), hist_nominal(o.max_impacts + 2, 0);
       for (int i = 0; i < o.particles; ++i) {
         sim::SimSettings s = base.spec.settings;
         s.gravity = 0;  // each impact is relaunched: the flight does not matter
@@ -247,23 +248,30 @@ int run_repeated(const ValidateOptions& o, const std::vector<model::Material>& m
           absorbed = lane.events().back().specific_energy_a;
           if (lane.broken_count()) break;
           while (lane.bodies_in_contact() > 0) lane.step(1.0);
-          lane.relaunch(id, c0, Vec3(0, 0, -v));
+          lane.relaunch(id, c0, Vec3(0, 0, -v), /*initial_orientation=*/true);
         }
-        // Model: the same fracture energy, the absorbed energy of the impacts.
-        int predicted = 0;
-        for (double En = E0; predicted < o.max_impacts;) {
-          ++predicted;
-          const model::ImpactOutcome r = model::apply_impact(mat.gamma, En, absorbed);
-          if (r.broke) break;
-          En = r.threshold;
-        }
+        // Model: the same fracture energy, impacts of the absorbed energy (each relaunch
+        // repeats the same pose, so every impact loads the particle alike).
+        auto impacts_to_failure = [&](double e) {
+          int n = 0;
+          for (double En = E0; n < o.max_impacts;) {
+            ++n;
+            const model::ImpactOutcome r = model::apply_impact(mat.gamma, En, e);
+            if (r.broke) return n;
+            En = r.threshold;
+          }
+          return o.max_impacts + 1;
+        };
+        const int predicted = impacts_to_failure(absorbed);
+        const int nominal = impacts_to_failure(Ek);
+        hist_nominal[nominal > o.max_impacts ? o.max_impacts + 1 : nominal]++;
         const bool broke = lane.broken_count() > 0;
         n_broken += broke;
-        agree += broke && impacts == predicted;
+        agree += broke ? impacts == predicted : predicted > o.max_impacts;  // both unbroken also agree
         hist_sim[broke ? impacts : o.max_impacts + 1]++;
-        hist_model[predicted >= o.max_impacts ? o.max_impacts + 1 : predicted]++;
+        hist_model[predicted > o.max_impacts ? o.max_impacts + 1 : predicted]++;
         csv << mat.name << "," << f << "," << i << "," << E0 << "," << absorbed << "," << (broke ? impacts : -1) << ","
-            << (predicted >= o.max_impacts ? -1 : predicted) << "\n";
+            << (predicted > o.max_impacts ? -1 : predicted) << "," << (nominal > o.max_impacts ? -1 : nominal) << "\n";
       }
       j["results"].push_back({{"material", mat.name},
                               {"fraction_of_E50", f},
@@ -272,9 +280,10 @@ int run_repeated(const ValidateOptions& o, const std::vector<model::Material>& m
                               {"broken_within_max_impacts", n_broken},
                               {"same_count_as_model", agree},
                               {"histogram_simulated", hist_sim},
-                              {"histogram_model", hist_model}});
+                              {"histogram_model", hist_model},
+                              {"histogram_model_at_nominal_energy", hist_nominal}});
       std::cerr << "repeated: " << mat.name << " at " << f << " E50: " << agree << "/" << o.particles
-                << " broke at the impact count the damage law predicts\n";
+                << " at the impact count the damage law predicts (or both unbroken after --max-impacts)\n";
     }
   }
   j["max_impacts"] = o.max_impacts;

@@ -74,6 +74,7 @@ struct Lane::Impl {
     double t_free = 0.0;               // s
     Vec3 x0 = Vec3::Zero(), v0 = Vec3::Zero(), w0 = Vec3::Zero();  // SI at t_free
     Mat3 R0 = Mat3::Identity();
+    btMatrix3x3 basis_at_creation;     // orientation when created (for scripted relaunches)
     std::unique_ptr<btConvexHullShape> shape;
     std::unique_ptr<btRigidBody> rb;
     // Velocities before the current step (sim units).
@@ -175,6 +176,7 @@ struct Lane::Impl {
     tf.setBasis(mat_bt(R * pf.axes));
     tf.setOrigin(vec_bt(units::kLength * (R * mp.centroid + tr)));
     ci.m_startWorldTransform = tf;
+    b->basis_at_creation = tf.getBasis();
     ci.m_restitution = std::sqrt(s.restitution);
     ci.m_friction = std::sqrt(s.friction);
     b->rb = std::make_unique<btRigidBody>(ci);
@@ -551,10 +553,16 @@ int Lane::add(const InitialBody& ib) {
   return b.id;
 }
 
-void Lane::relaunch(int id, const Vec3& position, const Vec3& velocity) {
+void Lane::relaunch(int id, const Vec3& position, const Vec3& velocity, bool initial_orientation) {
   Impl::Body* b = impl_->find(id);
-  if (!b || b->ballistic) throw std::invalid_argument("relaunch: no such body in the world");
+  if (!b) throw std::invalid_argument("relaunch: no such body");
   btTransform tf = b->rb->getWorldTransform();
+  if (b->ballistic) {  // back into the Bullet world, in its current orientation
+    tf.setBasis(mat_bt(impl_->state(*b).R));
+    b->ballistic = false;
+    impl_->world.addRigidBody(b->rb.get());
+  }
+  if (initial_orientation) tf.setBasis(b->basis_at_creation);
   tf.setOrigin(vec_bt(position * units::kLength));
   b->rb->setWorldTransform(tf);
   b->rb->setLinearVelocity(vec_bt(velocity * units::kVelocity));

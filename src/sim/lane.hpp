@@ -82,9 +82,10 @@ public:
   /// Adds a particle; returns its id. Throws InputError for a non-convex shape.
   int add(const InitialBody& body);
 
-  /// Moves an awake body's centroid to `position` (unit: m) with `velocity` (unit: m/s) and no
-  /// spin, keeping its orientation: scripted repeated loadings (tests, studies).
-  void relaunch(int id, const Vec3& position, const Vec3& velocity);
+  /// Moves a body's centroid (back into the world if it was flying ballistically) to `position` (unit: m) with `velocity` (unit: m/s) and no
+  /// spin, keeping its orientation or restoring the one it was created with: scripted repeated
+  /// loadings (tests, studies).
+  void relaunch(int id, const Vec3& position, const Vec3& velocity, bool initial_orientation = false);
 
   /// Advances one adaptive step (at most `max_dt`, unit: s); returns the step taken (unit: s).
   /// Throws std::runtime_error if a state becomes NaN or the step falls below min_time_step.
