@@ -5,20 +5,15 @@
 #include <cmath>
 
 #include "model/material.hpp"
+#include "scene/materials.hpp"
 #include "sim/drop.hpp"
 #include "sim/lane.hpp"
 
 namespace breaksim::sim {
 namespace {
 
-model::Material copper() {
-  model::Material m;
-  m.name = "copper_ore";
-  m.gamma = 5; m.sigma2 = 0.638; m.A = 67.71; m.b_prime = 0.0294; m.E_inf = 213.5; m.d0 = 8.073e-3;
-  m.phi = 1.219; m.emax_ratio = 4;
-  m.alpha = {0.51, 1.07, 1.01, 1.08, 1.01, 1.03, 1.03};
-  m.beta = {11.95, 13.87, 8.09, 3.03, 0.53, 0.36, 0.30};
-  m.density = 2930; m.youngs_modulus = 5.22e10; m.poisson_ratio = 0.25;
+const model::Material& copper() {
+  static const model::Material m = scene::load_material("copper_ore");
   return m;
 }
 
