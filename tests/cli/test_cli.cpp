@@ -197,6 +197,7 @@ TEST(CliDrop, SceneFileRunsAndWritesEveryOutput) {
   const std::string scene = write_scene("ok",
                                         "material = \"limestone\"\nsize = \"5.47 mm\"\nshape = \"cube\"\ncount = 3\n"
                                         "energy = \"60 J/kg\"\nseed = 4\nd_min = \"1 mm\"\ntime_limit = \"0.2 ms\"\n"
+                                        "[camera]\nposition = [0.2, -0.15, 0.1]\ntarget = [0.0, 0.0, 0.0]\nfov_deg = 35\n"
                                         "[settings]\nrestitution = 0.4\n");
   const Result r = run("drop --scene " + scene + " --out " + dir + " --vtk " + vtk + " --vtk-interval 0.05ms --threads 2");
   ASSERT_EQ(r.code, 0);
@@ -235,6 +236,8 @@ TEST(CliDrop, BadInputExitsTwoAndWritesNothing) {
       "shape = \"/nonexistent/mesh.obj\"",             // missing mesh
       "count = 0",
       "[settings]\nrestitution = 1.5",
+      "[camera]\nposition = [0, 0, 1]",               // a camera position needs a target
+      "[camera]\nfov_deg = 200",
   };
   for (size_t i = 0; i < bad.size(); ++i) {
     const std::string scene = write_scene("bad" + std::to_string(i), bad[i]);
