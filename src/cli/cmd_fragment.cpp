@@ -1,12 +1,15 @@
 #include "cli/cmd_fragment.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <numeric>
 #include <sstream>
+#include <time.h>
 
 #include <nlohmann/json.hpp>
 
@@ -183,6 +186,19 @@ std::vector<std::string> split(const std::string& s) {
   return v;
 }
 
+// CPU time of the calling thread (unit: ms): what a parent costs, whatever else the machine runs.
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 int run_study(const StudyOptions& o) {
   const double L = parse_quantity(o.size, Dimension::Length, "--size");
   if (!(L > 0)) throw InputError("--size: must be positive");
@@ -214,14 +230,18 @@ int run_study(const StudyOptions& o) {
     }
   }
   std::cout << "material,P,energy_J_per_kg,t10_target,mean_max_error_points,worst_max_error_points,"
-               "mean_t10_error_points,mean_resolved_error_points,mean_fragments,mean_fines_percent,mean_ms\n";
+               "mean_t10_error_points,mean_resolved_error_points,mean_fragments,mean_fines_percent,mean_ms,"
+               "mean_cpu_ms,median_cpu_ms\n";
   for (const Case& c : cases) {
     const SizeDistribution target = model::progeny_distribution(c.mat, L, c.t10);
     double e = 0, worst = 0, te = 0, re = 0, nfr = 0, fines = 0, ms = 0;
+    std::vector<double> cpu;
     for (int seed = 1; seed <= o.seeds; ++seed) {
       fragmenter::FragmentRequest rq{parent, c.mat.density, target, std::nullopt, static_cast<std::uint64_t>(seed)};
       const auto t0 = std::chrono::steady_clock::now();
+      const double c0 = thread_cpu_ms();
       const fragmenter::FragmentResult r = fragmenter::fragment(rq, st);
+      cpu.push_back(thread_cpu_ms() - c0);
       ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       const fragmenter::PsdComparison p = fragmenter::compare_psd(r, target, st.d_min);
       e += p.max_error;
@@ -235,7 +255,8 @@ int run_study(const StudyOptions& o) {
     std::cout << c.mat.name << "," << (std::isnan(c.P) ? std::string("") : num(c.P)) << ","
               << (std::isnan(c.E) ? std::string("") : num(c.E)) << "," << num(c.t10) << "," << num(e / n) << ","
               << num(worst) << "," << num(te / n) << "," << num(re / n) << "," << num(nfr / n) << "," << num(fines / n)
-              << "," << num(ms / n) << std::endl;
+              << "," << num(ms / n) << "," << num(std::accumulate(cpu.begin(), cpu.end(), 0.0) / n) << ","
+              << num(median(cpu)) << std::endl;
   }
   return 0;
 }
