@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numeric>
 #include <random>
+#include <memory>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -117,23 +118,58 @@ struct Tessellation {
   int empty = 0;
 };
 
-// One Voro++ pass: box container around the parent, every cell clipped by the parent's face
-// planes (nplane, relative to the seed, skipped when the plane cannot reach the cell).
+// Voro++ passes over one parent: box container around the parent, every cell clipped by the
+// parent's face planes (nplane, relative to the seed, skipped when the plane cannot reach the
+// cell). The radical container is built once per seed count and reused (clear + put): building
+// it costs about as much as a tenth of a pass (its search tables).
 // weights == nullptr: plain Voronoi (container); else radical (container_poly, r = sqrt(w - min w)).
-Tessellation tessellate(const UnitParent& u, const std::vector<Vec3>& seeds, const std::vector<double>* weights,
-                        bool extract) {
-  const int n = static_cast<int>(seeds.size());
-  const Vec3 lo = u.lo - Vec3::Constant(1e-3), hi = u.hi + Vec3::Constant(1e-3);
-  const Vec3 ext = hi - lo;
-  const double per = std::cbrt(n / (5.0 * ext.prod()));  // about 5 seeds per block
-  auto blocks = [&](double e) { return std::clamp(static_cast<int>(e * per + 0.5), 1, 64); };
-  const int nx = blocks(ext.x()), ny = blocks(ext.y()), nz = blocks(ext.z());
-  Tessellation t;
-  t.cells.resize(n);
-  voro::voronoicell_neighbor c;
-  std::vector<double> verts;
-  std::vector<int> fverts;
-  auto run = [&](auto& con) {
+class Tessellator {
+public:
+  explicit Tessellator(const UnitParent& u) : u_(u) {
+    lo_ = u.lo - Vec3::Constant(1e-3);
+    hi_ = u.hi + Vec3::Constant(1e-3);
+  }
+
+  Tessellation run(const std::vector<Vec3>& seeds, const std::vector<double>* weights, bool extract) {
+    const int n = static_cast<int>(seeds.size());
+    Tessellation t;
+    t.cells.resize(n);
+    if (weights) {
+      if (!poly_ || n != poly_n_) {
+        int nx, ny, nz;
+        grid(n, nx, ny, nz);
+        poly_ = std::make_unique<voro::container_poly>(lo_.x(), hi_.x(), lo_.y(), hi_.y(), lo_.z(), hi_.z(), nx, ny, nz,
+                                                       false, false, false, 8);
+        poly_n_ = n;
+      } else {
+        poly_->clear();
+      }
+      const double wmin = *std::min_element(weights->begin(), weights->end());
+      for (int i = 0; i < n; ++i) poly_->put(i, seeds[i].x(), seeds[i].y(), seeds[i].z(), std::sqrt((*weights)[i] - wmin));
+      compute(*poly_, t, extract);
+    } else {
+      int nx, ny, nz;
+      grid(n, nx, ny, nz);
+      voro::container con(lo_.x(), hi_.x(), lo_.y(), hi_.y(), lo_.z(), hi_.z(), nx, ny, nz, false, false, false, 8);
+      for (int i = 0; i < n; ++i) con.put(i, seeds[i].x(), seeds[i].y(), seeds[i].z());
+      compute(con, t, extract);
+    }
+    for (const CellData& cd : t.cells) t.empty += cd.volume > 0 ? 0 : 1;
+    return t;
+  }
+
+private:
+  void grid(int n, int& nx, int& ny, int& nz) const {
+    const Vec3 ext = hi_ - lo_;
+    const double per = std::cbrt(n / (5.0 * ext.prod()));  // about 5 seeds per block
+    auto blocks = [&](double e) { return std::clamp(static_cast<int>(e * per + 0.5), 1, 64); };
+    nx = blocks(ext.x());
+    ny = blocks(ext.y());
+    nz = blocks(ext.z());
+  }
+
+  template <class Con>
+  void compute(Con& con, Tessellation& t, bool extract) {
     voro::c_loop_all vl(con);
     if (!vl.start()) return;
     do {
@@ -141,55 +177,49 @@ Tessellation tessellate(const UnitParent& u, const std::vector<Vec3>& seeds, con
       double x, y, z;
       vl.pos(x, y, z);
       CellData& cd = t.cells[id];
-      if (!con.compute_cell(c, vl)) continue;
+      if (!con.compute_cell(c_, vl)) continue;
       const Vec3 s(x, y, z);
-      const double mrs = c.max_radius_squared();  // (2 R)^2, R = farthest vertex from the seed
+      const double mrs = c_.max_radius_squared();  // (2 R)^2, R = farthest vertex from the seed
       bool alive = true;
-      for (size_t f = 0; f < u.planes.size() && alive; ++f) {
-        const Plane& pl = u.planes[f];
+      for (size_t f = 0; f < u_.planes.size() && alive; ++f) {
+        const Plane& pl = u_.planes[f];
         const double h = pl.d - pl.n.dot(s);
         if (4.0 * h * h >= mrs && h > 0) continue;  // the whole cell is inside this face plane
-        alive = c.nplane(pl.n.x(), pl.n.y(), pl.n.z(), 2.0 * h, -1 - static_cast<int>(f));
+        alive = c_.nplane(pl.n.x(), pl.n.y(), pl.n.z(), 2.0 * h, -1 - static_cast<int>(f));
       }
       if (!alive) continue;
-      cd.volume = c.volume();
+      cd.volume = c_.volume();
       if (!(cd.volume > 0)) {
         cd.volume = 0.0;
         continue;
       }
-      c.neighbors(cd.nbr);
-      c.face_areas(cd.area);
+      c_.neighbors(cd.nbr);
+      c_.face_areas(cd.area);
       if (extract) {
-        c.vertices(x, y, z, verts);
-        c.face_vertices(fverts);
-        cd.poly.vertices.resize(verts.size() / 3);
+        c_.vertices(x, y, z, verts_);
+        c_.face_vertices(fverts_);
+        cd.poly.vertices.resize(verts_.size() / 3);
         for (size_t k = 0; k < cd.poly.vertices.size(); ++k) {
-          cd.poly.vertices[k] = Vec3(verts[3 * k], verts[3 * k + 1], verts[3 * k + 2]);
+          cd.poly.vertices[k] = Vec3(verts_[3 * k], verts_[3 * k + 1], verts_[3 * k + 2]);
         }
         cd.poly.faces.clear();
-        for (size_t k = 0; k < fverts.size();) {
-          const int m = fverts[k++];
-          cd.poly.faces.emplace_back(fverts.begin() + k, fverts.begin() + k + m);
+        for (size_t k = 0; k < fverts_.size();) {
+          const int m = fverts_[k++];
+          cd.poly.faces.emplace_back(fverts_.begin() + k, fverts_.begin() + k + m);
           k += m;
         }
       }
     } while (vl.inc());
-  };
-  if (weights) {
-    const double wmin = *std::min_element(weights->begin(), weights->end());
-    voro::container_poly con(lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z(), nx, ny, nz, false, false, false, 8);
-    for (int i = 0; i < n; ++i) {
-      con.put(i, seeds[i].x(), seeds[i].y(), seeds[i].z(), std::sqrt((*weights)[i] - wmin));
-    }
-    run(con);
-  } else {
-    voro::container con(lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z(), nx, ny, nz, false, false, false, 8);
-    for (int i = 0; i < n; ++i) con.put(i, seeds[i].x(), seeds[i].y(), seeds[i].z());
-    run(con);
   }
-  for (const CellData& cd : t.cells) t.empty += cd.volume > 0 ? 0 : 1;
-  return t;
-}
+
+  const UnitParent& u_;
+  Vec3 lo_, hi_;
+  std::unique_ptr<voro::container_poly> poly_;
+  int poly_n_ = -1;
+  voro::voronoicell_neighbor c_;
+  std::vector<double> verts_;
+  std::vector<int> fverts_;
+};
 
 // Target fragments per size class. The classes are the sieve intervals of the evaluation
 // series (sqrt(2) from L down to d_min, plus L/10 so that t10 is a class boundary). Class c
@@ -375,7 +405,9 @@ double residual_norm(const Tessellation& t, const std::vector<double>& T) {
 // for neighbours, dV_i/dw_i = sum_j A_ij/(2 d_ij). A step is accepted only if no cell empties and
 // the residual drops; otherwise it is halved.
 // `start`, if given, is the tessellation at the current seeds and weights (saves one pass).
-Tessellation fit_weights(const UnitParent& u, Layout& L, const FragmenterSettings& st, int& tessellations,
+// With `extract_last` every pass extracts the cells' polyhedra (cheap next to computing them),
+// so the accepted one needs no extra pass.
+Tessellation fit_weights(const UnitParent& u, Tessellator& tess, Layout& L, const FragmenterSettings& st, int& tessellations,
                          bool extract_last, const Tessellation* start = nullptr) {
   const int n = static_cast<int>(L.seeds.size());
   const double abs_tol = st.volume_abs_tolerance * u.volume;
@@ -385,14 +417,16 @@ Tessellation fit_weights(const UnitParent& u, Layout& L, const FragmenterSetting
     t = *start;
     has_polys = true;
   } else {
-    t = tessellate(u, L.seeds, &L.w, false);
+    t = tess.run(L.seeds, &L.w, extract_last);
     ++tessellations;
+    has_polys = extract_last;
   }
   // An initial guess that empties a cell is shrunk toward the plain Voronoi diagram (never empty).
   for (int shrink = 0; t.empty > 0 && shrink < 4; ++shrink) {
     for (double& w : L.w) w *= shrink == 3 ? 0.0 : 0.25;
-    t = tessellate(u, L.seeds, &L.w, false);
+    t = tess.run(L.seeds, &L.w, extract_last);
     ++tessellations;
+    has_polys = extract_last;
   }
   for (int it = 0; it < st.max_newton_iterations; ++it) {
     if (fit_error(t, L.target, st.volume_tolerance, abs_tol) <= 1.0) break;
@@ -432,19 +466,19 @@ Tessellation fit_weights(const UnitParent& u, Layout& L, const FragmenterSetting
     for (int ls = 0; ls < 6 && !accepted; ++ls, alpha *= 0.5) {
       std::vector<double> w2 = L.w;
       for (int i = 0; i < n; ++i) w2[i] += alpha * dw[i];
-      Tessellation t2 = tessellate(u, L.seeds, &w2, false);
+      Tessellation t2 = tess.run(L.seeds, &w2, extract_last);
       ++tessellations;
       if (t2.empty <= t.empty && residual_norm(t2, L.target) < (1.0 - 0.25 * alpha) * r0) {
         L.w = std::move(w2);
         t = std::move(t2);
-        has_polys = false;
+        has_polys = extract_last;
         accepted = true;
       }
     }
     if (!accepted) break;
   }
   if (extract_last && !has_polys) {
-    t = tessellate(u, L.seeds, &L.w, true);
+    t = tess.run(L.seeds, &L.w, true);
     ++tessellations;
   }
   return t;
@@ -616,6 +650,7 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
   }
 
   Rng rng(rq.seed);
+  Tessellator tess(u);
   const Classes cls = make_classes(rq.target, Lsize, std::vector<double>(sieve_unit.begin(), sieve_unit.begin() + sieves.size()));
   const double k0 = 0.4;  // initial volume / sieve size^3 of a cell (measured afterwards)
   std::vector<double> k_cls(cls.mass.size(), k0);
@@ -637,7 +672,7 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
     check_seeds(u, L.seeds);
     if (static_cast<int>(L.seeds.size()) > st.max_cells) throw InputError("fragmenter: more cells than max_cells");
 
-    Tessellation t = fit_weights(u, L, st, out.stats.tessellations, true);
+    Tessellation t = fit_weights(u, tess, L, st, out.stats.tessellations, true);
     std::vector<double> sizes;
     double err = unit_psd_error(t, L, sieve_unit, target_at, weight, d, sizes);
     const std::vector<double> sizes0 = sizes;
@@ -651,7 +686,7 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
       }
       if (best_err <= st.target_error || round >= st.correction_rounds) break;
       correct_volumes(t, L, sizes, frag_cls, cls, sieve_unit, target_at, weight, u.volume);
-      t = fit_weights(u, L, st, out.stats.tessellations, true, &t);
+      t = fit_weights(u, tess, L, st, out.stats.tessellations, true, &t);
       err = unit_psd_error(t, L, sieve_unit, target_at, weight, d, sizes);
     }
     if (best_err <= st.target_error) break;
@@ -736,7 +771,8 @@ std::vector<ConvexPolyhedron> voronoi_cells(const ConvexPolyhedron& parent, cons
   s.reserve(seeds.size());
   for (const Vec3& x : seeds) s.push_back((x - u.centre) / u.scale);
   check_seeds(u, s);
-  const Tessellation t = tessellate(u, s, nullptr, true);
+  Tessellator tess(u);
+  const Tessellation t = tess.run(s, nullptr, true);
   std::vector<ConvexPolyhedron> out(seeds.size());
   for (size_t i = 0; i < seeds.size(); ++i) {
     if (!(t.cells[i].volume > 0)) continue;
