@@ -294,6 +294,14 @@ void add_fragment_study_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   c->add_option("--target-error", o->settings.target_error, "Stop when the objective is within this (points)")
       ->capture_default_str();
+  c->add_option("--volume-tolerance", o->settings.volume_tolerance, "Relative cell-volume tolerance of the weight fit")
+      ->capture_default_str();
+  c->add_option("--own-cell-margin", o->settings.own_cell_margin, "Initial weights keep each seed in its own cell (0 = off)")
+      ->capture_default_str();
+  c->add_option("--max-newton-iterations", o->settings.max_newton_iterations, "Newton iterations per weight fit")
+      ->capture_default_str();
+  c->add_option("--step-face-limit", o->settings.step_face_limit, "Newton step bound: face shift / cell radius (0 = off)")
+      ->capture_default_str();
   c->callback([o, &exit_code] { exit_code = run_study(*o); });
 }
 

@@ -388,6 +388,40 @@ Layout make_layout(const UnitParent& u, const Targets& t, int nf, double vf, con
   return L;
 }
 
+// Lowers weights until every seed lies strictly inside its own power cell: w_j - w_i <= c d_ij^2
+// for every pair (c < 1). Then no cell can be empty (its seed is inside it and inside the
+// parent), so no pass is spent on a guess that empties cells. Weights only decrease, one pair
+// at a time (a shortest-path-like relaxation, a few sweeps); pairs farther apart than
+// sqrt((max w - min w) / c) cannot bind and are skipped via a sort on x.
+// Returns false if it did not settle within the sweeps (the caller falls back to shrinking).
+bool make_seeds_own_cells(const std::vector<Vec3>& s, std::vector<double>& w, double c) {
+  const int n = static_cast<int>(s.size());
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return s[a].x() < s[b].x(); });
+  for (int sweep = 0; sweep < 50; ++sweep) {
+    const auto [mn, mx] = std::minmax_element(w.begin(), w.end());
+    const double reach = std::sqrt(std::max(0.0, (*mx - *mn) / c));
+    bool changed = false;
+    for (int a = 0; a < n; ++a) {
+      const int i = order[a];
+      for (int b = a + 1; b < n && s[order[b]].x() - s[i].x() < reach; ++b) {
+        const int j = order[b];
+        const double lim = c * (s[i] - s[j]).squaredNorm();
+        if (w[j] - w[i] > lim) {
+          w[j] = w[i] + lim;
+          changed = true;
+        } else if (w[i] - w[j] > lim) {
+          w[i] = w[j] + lim;
+          changed = true;
+        }
+      }
+    }
+    if (!changed) return true;
+  }
+  return false;
+}
+
 // Scaled volume residual: <= 1 when every cell is within tolerance.
 double fit_error(const Tessellation& t, const std::vector<double>& T, double rel, double abs) {
   double e = 0.0;
@@ -417,11 +451,12 @@ Tessellation fit_weights(const UnitParent& u, Tessellator& tess, Layout& L, cons
     t = *start;
     has_polys = true;
   } else {
+    if (st.own_cell_margin > 0) make_seeds_own_cells(L.seeds, L.w, st.own_cell_margin);
     t = tess.run(L.seeds, &L.w, extract_last);
     ++tessellations;
     has_polys = extract_last;
   }
-  // An initial guess that empties a cell is shrunk toward the plain Voronoi diagram (never empty).
+  // An initial guess that still empties a cell is shrunk toward the plain Voronoi diagram (never empty).
   for (int shrink = 0; t.empty > 0 && shrink < 4; ++shrink) {
     for (double& w : L.w) w *= shrink == 3 ? 0.0 : 0.25;
     t = tess.run(L.seeds, &L.w, extract_last);
@@ -462,7 +497,23 @@ Tessellation fit_weights(const UnitParent& u, Tessellator& tess, Layout& L, cons
     if (!dw.allFinite()) break;
     const double r0 = residual_norm(t, L.target);
     bool accepted = false;
+    // Predicted step bound: the face between neighbours i and j moves by (dw_j - dw_i) / (2 d_ij)
+    // into cell i; a step that moves a face by more than `step_face_limit` of the cell's
+    // equivalent radius would likely empty or invert it, so the step starts shorter instead of
+    // being found by halving (each halving is a pass).
     double alpha = 1.0;
+    if (st.step_face_limit > 0) {
+      for (int i = 0; i < n; ++i) {
+        const CellData& cd = t.cells[i];
+        if (!(cd.volume > 0)) continue;
+        const double ri = equivalent_radius(cd.volume);
+        for (int j : cd.nbr) {
+          if (j < 0 || j == i || j >= n) continue;
+          const double shift = (dw[j] - dw[i]) / (2.0 * (L.seeds[i] - L.seeds[j]).norm());
+          if (alpha * shift > st.step_face_limit * ri) alpha = st.step_face_limit * ri / shift;
+        }
+      }
+    }
     for (int ls = 0; ls < 6 && !accepted; ++ls, alpha *= 0.5) {
       std::vector<double> w2 = L.w;
       for (int i = 0; i < n; ++i) w2[i] += alpha * dw[i];
@@ -598,7 +649,9 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
     throw InputError("fragmenter: max_cells must be in [2, " + std::to_string(kMaxCellsHard) + "]");
   }
   if (!(st.volume_tolerance > 0) || !(st.volume_abs_tolerance > 0) || st.max_newton_iterations < 0 ||
-      st.shape_passes < 1 || st.correction_rounds < 0 || !(st.target_error >= 0) || st.fines_cells < 1 || st.fines_classes < 1) {
+      st.shape_passes < 1 || st.correction_rounds < 0 || !(st.target_error >= 0) || st.fines_cells < 1 || st.fines_classes < 1 ||
+      !(st.own_cell_margin >= 0 && st.own_cell_margin < 1) ||
+      !(st.step_face_limit >= 0)) {
     throw InputError("fragmenter: fit settings out of range");
   }
   const UnitParent u = normalise(rq.parent);

@@ -28,6 +28,10 @@ struct FragmenterSettings {
   double volume_abs_tolerance = 1e-5;
   /// Newton iterations per weight fit (dimensionless, >= 0).
   int max_newton_iterations = 12;
+  /// A Newton step is shortened beforehand so that no face between two cells moves into a cell
+  /// by more than this fraction of the cell's equivalent radius (dimensionless, >= 0; 0 = off:
+  /// steps are only halved after a pass shows them bad).
+  double step_face_limit = 2.0;
   /// Layouts tried (dimensionless, >= 1): the first with an assumed volume / size^3 of a cell,
   /// the others with the one measured per size class on the first; the best sieve match is kept.
   int shape_passes = 4;
@@ -38,6 +42,10 @@ struct FragmenterSettings {
   /// the error at L/10 (t10) counted 4 times, is at most this (unit: mass % points); 0 = always
   /// run every layout and round.
   double target_error = 1.5;
+  /// Initial weights are lowered until every seed lies inside its own power cell with this
+  /// margin: w_j - w_i <= own_cell_margin * |s_i - s_j|^2 for every pair, so that no cell of the
+  /// first pass is empty (dimensionless, in [0, 1); 0 = off: an emptying guess is shrunk instead).
+  double own_cell_margin = 0.8;
   /// Number of cells the lumped fines region near the impact point is cut into (dimensionless, >= 1).
   int fines_cells = 4;
   /// Equal-mass entries the lumped fines mass is recorded as, at the target's quantiles below
