@@ -29,8 +29,9 @@ struct FragmenterSettings {
   /// Newton iterations per weight fit (dimensionless, >= 0).
   int max_newton_iterations = 12;
   /// A Newton step is shortened beforehand so that no face between two cells moves into a cell
-  /// by more than this fraction of the cell's equivalent radius (dimensionless, >= 0; 0 = off:
-  /// steps are only halved after a pass shows them bad).
+  /// by more than this multiple of the cell's equivalent radius (the face shift is
+  /// (dw_j - dw_i) / (2 d_ij)) (dimensionless, >= 0; 0 = off: steps are only halved after a pass
+  /// shows them bad).
   double step_face_limit = 2.0;
   /// Layouts tried (dimensionless, >= 1): the first with an assumed volume / size^3 of a cell,
   /// the others with the one measured per size class on the first; the best sieve match is kept.

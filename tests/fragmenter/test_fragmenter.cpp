@@ -227,6 +227,16 @@ TEST(Fragmenter, InvalidInputIsRejectedBeforeVoro) {
     s2 = st;
     s2.max_cells = 1;
     EXPECT_THROW(fragment(good, s2), InputError);
+    s2 = st;
+    s2.own_cell_margin = 1.0;  // must be below 1: at 1 a seed may sit on its cell's face
+    EXPECT_THROW(fragment(good, s2), InputError);
+    s2.own_cell_margin = -0.1;
+    EXPECT_THROW(fragment(good, s2), InputError);
+    s2 = st;
+    s2.step_face_limit = -1.0;
+    EXPECT_THROW(fragment(good, s2), InputError);
+    s2.step_face_limit = std::nan("");
+    EXPECT_THROW(fragment(good, s2), InputError);
   }
   {
     FragmentRequest rq = good;  // dented: not convex
@@ -266,6 +276,28 @@ TEST(Fragmenter, InvalidInputIsRejectedBeforeVoro) {
   EXPECT_THROW(voronoi_cells(cube, {Vec3(0.1, 0, 0), Vec3(0.1, 1e-9, 0)}), InputError);
   EXPECT_THROW(voronoi_cells(cube, {}), InputError);
   EXPECT_THROW(voronoi_cells(cube, std::vector<Vec3>(300000, Vec3::Zero())), InputError);
+}
+
+// The speed settings change the search, not the guarantees: with the initial-weight bound and
+// the step bound switched off, and with them on, volumes add up and the same seed repeats.
+TEST(Fragmenter, SpeedSettingsKeepConservationAndDeterminism) {
+  const FragmentRequest rq = request(kL, 3.0, 7);
+  for (int on = 0; on < 2; ++on) {
+    FragmenterSettings st = settings(kL);
+    if (!on) {
+      st.own_cell_margin = 0.0;
+      st.step_face_limit = 0.0;
+    }
+    const FragmentResult a = fragment(rq, st), b = fragment(rq, st);
+    ASSERT_EQ(a.fragments.size(), b.fragments.size());
+    double sum = a.fines.volume;
+    for (size_t i = 0; i < a.fragments.size(); ++i) {
+      EXPECT_EQ(a.fragments[i].volume, b.fragments[i].volume);
+      sum += a.fragments[i].volume;
+    }
+    EXPECT_LE(std::abs(sum - a.parent_volume), 1e-12 * a.parent_volume);
+    EXPECT_GT(a.fragments.size(), 10u);
+  }
 }
 
 TEST(Fragmenter, ImpactPointRefinesNearbyFragments) {
