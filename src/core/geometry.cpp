@@ -72,6 +72,22 @@ Vec3 extents_in(const ConvexPolyhedron& p, const Mat3& R) {
   }
   return hi - lo;
 }
+
+// extents_in with an early exit: false as soon as the box of the vertices seen so far is not
+// below `limit` (the box only grows with more vertices, so such a frame cannot win); else true
+// with the full extents in `x`. Same arithmetic as extents_in, so a winning frame's extents are
+// bitwise the same.
+bool extents_below(const ConvexPolyhedron& p, const Mat3& R, double limit, Vec3& x) {
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  for (const Vec3& v : p.vertices) {
+    const Vec3 q = R.transpose() * v;
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+    if (!((hi - lo).prod() < limit)) return false;
+  }
+  x = hi - lo;
+  return x.prod() < limit;
+}
 }  // namespace
 
 Vec3 principal_box_extents(const ConvexPolyhedron& p) {
@@ -97,8 +113,8 @@ Vec3 principal_box_extents(const ConvexPolyhedron& p) {
       R.col(0) = n;
       R.col(1) = e;
       R.col(2) = n.cross(e);
-      const Vec3 x = extents_in(p, R);
-      if (x.prod() < best_volume * (1 - 1e-12)) {
+      Vec3 x;
+      if (extents_below(p, R, best_volume * (1 - 1e-12), x)) {
         best_volume = x.prod();
         best = x;
         best_R = R;
