@@ -65,6 +65,8 @@ ProgenyPsd progeny_psd(const scene::DropScene& sc, const sim::DropResult& r) {
   for (double& v : out.model_passing) v /= mass;
   out.passing = passing_of(out.sieves, sizes, masses);
   out.resolved = passing_of(out.sieves, rsizes, rmasses);
+  out.t10 = passing_of({L / 10}, sizes, masses)[0];
+  out.t10_resolved = passing_of({L / 10}, rsizes, rmasses)[0];
   for (size_t k = 0; k < out.sieves.size(); ++k) {
     out.max_error_points = std::max(out.max_error_points, std::abs(out.passing[k] - out.model_passing[k]));
   }

@@ -21,6 +21,8 @@ struct ProgenyPsd {
   std::vector<double> passing;         ///< fragments + fines (mass %)
   std::vector<double> resolved;        ///< fragments only (mass %)
   double max_error_points = 0.0;       ///< max |passing - model| (points)
+  double t10 = 0.0;                    ///< mass % of the progeny passing L/10, fragments + fines
+  double t10_resolved = 0.0;           ///< the same for the fragments only
   int broken = 0;
 };
 ProgenyPsd progeny_psd(const scene::DropScene& scene, const sim::DropResult& r);

@@ -74,21 +74,8 @@ MaterialResult run_validation(const scene::DropScene& base, const std::vector<do
     row.model_passing = psd.model_passing;
     row.passing = psd.passing;
     row.max_psd_error_points = psd.max_error_points;
-    // t10: passing at L/10 of the aggregated progeny.
-    if (row.broken > 0) {
-      std::vector<double> sizes, masses, rs, rm;
-      for (const sim::DropParticle& p : r.particles) {
-        if (!p.broken) continue;
-        sizes.insert(sizes.end(), p.progeny_sizes.begin(), p.progeny_sizes.end());
-        masses.insert(masses.end(), p.progeny_masses.begin(), p.progeny_masses.end());
-        rs.insert(rs.end(), p.progeny_sizes.begin(), p.progeny_sizes.end());
-        rm.insert(rm.end(), p.progeny_masses.begin(), p.progeny_masses.end());
-        sizes.insert(sizes.end(), p.fines_sizes.begin(), p.fines_sizes.end());
-        masses.insert(masses.end(), p.fines_masses.begin(), p.fines_masses.end());
-      }
-      row.t10 = passing_of({L / 10}, sizes, masses)[0];
-      row.t10_resolved = passing_of({L / 10}, rs, rm)[0];
-    }
+    row.t10 = psd.t10;
+    row.t10_resolved = psd.t10_resolved;
     row.mass_error_relative = r.max_mass_error_relative;
     row.rebound_energy_ratio = unbroken > 0 ? rebound / unbroken : 0.0;
     row.wall_seconds = r.wall_seconds;
