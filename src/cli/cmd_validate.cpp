@@ -30,6 +30,7 @@ struct ValidateOptions {
   long long seed = 1;
   bool repeated = false, follow = false;
   std::string fractions = "0.3,0.5,0.7";
+  std::string contact_energy;
   int max_impacts = 60;
 };
 
@@ -300,6 +301,7 @@ int run(const ValidateOptions& o) {
   scene::DropScene base = o.scene.empty() ? scene::default_drop_scene() : scene::load_drop_scene(o.scene);
   base.spec.seed = static_cast<std::uint64_t>(o.seed);
   base.spec.stop_after_first_impact = !o.follow;
+  if (!o.contact_energy.empty()) base.spec.settings.contact_energy = scene::parse_contact_energy(o.contact_energy, "--contact-energy");
   std::vector<model::Material> mats;
   for (const std::string& m : split(o.materials)) mats.push_back(scene::load_material(m));
   if (o.repeated) return run_repeated(o, mats, base);
@@ -379,6 +381,8 @@ void add_validate_command(CLI::App& app, int& exit_code) {
   c->add_option("--seed", o->seed, "Random seed")->capture_default_str();
   c->add_option("--out", o->out, "Output folder")->capture_default_str();
   c->add_flag("--follow", o->follow, "Follow the progeny until it comes to rest (slower) instead of collecting it as spawned");
+  c->add_option("--contact-energy", o->contact_energy,
+                 "Event energy: effective_mass (1/2 m_eff v_n^2, default) or centroid (1/2 m (v_cm.n)^2 = v^2/2 for a drop)");
   c->add_flag("--repeated", o->repeated, "Repeated impacts at fixed fractions of E50 until breakage");
   c->add_option("--fractions", o->fractions, "With --repeated: fractions of E50")->capture_default_str();
   c->add_option("--max-impacts", o->max_impacts, "With --repeated: impacts before giving up")->capture_default_str();

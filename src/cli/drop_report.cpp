@@ -25,6 +25,7 @@ nlohmann::ordered_json settings_json(const sim::SimSettings& s) {
           {"rest_angular_speed_rad_per_s", s.rest_angular_speed},
           {"rest_time_s", s.rest_time},
           {"min_specific_energy_J_per_kg", s.min_specific_energy},
+          {"contact_energy", s.contact_energy == sim::ContactEnergy::EffectiveMass ? "effective_mass" : "centroid"},
           {"d_min_m", s.d_min},
           {"e50b", s.e50b_reading == model::E50bReading::Exact ? "exact" : "literal"},
           {"progeny", s.progeny_model == model::ProgenyModel::IncompleteBeta ? "beta" : "gaudin"},

@@ -64,6 +64,12 @@ DropScene default_drop_scene() {
   return sc;
 }
 
+sim::ContactEnergy parse_contact_energy(const std::string& v, const std::string& where) {
+  if (v == "effective_mass") return sim::ContactEnergy::EffectiveMass;
+  if (v == "centroid") return sim::ContactEnergy::CentroidApproach;
+  throw InputError(where + ": expected \"effective_mass\" or \"centroid\"");
+}
+
 namespace {
 
 void read_settings(TomlReader& r, sim::SimSettings& s) {
@@ -101,6 +107,7 @@ void read_settings(TomlReader& r, sim::SimSettings& s) {
     else throw InputError(r.at("progeny") + ": expected \"beta\" or \"gaudin\"");
   }
   if (auto v = r.boolean_opt("inherit_damage")) s.inherit_damage = *v;
+  if (auto v = r.string_opt("contact_energy")) s.contact_energy = parse_contact_energy(*v, r.at("contact_energy"));
   if (auto v = r.string_opt("spawn_velocity")) {
     if (*v == "post_loading") s.spawn_velocity = sim::SpawnVelocity::PostLoading;
     else if (*v == "pre_impact") s.spawn_velocity = sim::SpawnVelocity::PreImpact;

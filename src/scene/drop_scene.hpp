@@ -44,6 +44,9 @@ void apply_impact(DropScene& scene, const ImpactChoice& choice, const std::strin
 /// Checks every simulation setting's range; throws InputError naming "settings.<key>".
 void validate_settings(const sim::SimSettings& s, const std::string& where);
 
+/// "effective_mass" or "centroid" (sim::ContactEnergy); throws InputError naming `where`.
+sim::ContactEnergy parse_contact_energy(const std::string& name, const std::string& where);
+
 /// Sets the particle shape by name or path (scaled to the scene's size by the simulation).
 void set_shape(DropScene& scene, const std::string& name_or_path);
 

@@ -418,7 +418,14 @@ struct Lane::Impl {
       const double vn = -vrel.dot(n);
       if (!(vn > 0)) continue;
       const double inv_m = inv_mass_along(*A, p, n) + (B ? inv_mass_along(*B, p, n) : 0.0);
-      const double E = 0.5 * vn * vn / inv_m;  // J
+      double E = 0.5 * vn * vn / inv_m;  // J
+      if (s.contact_energy == ContactEnergy::CentroidApproach) {
+        Vec3 vcm = from_bt(A->v_pre) / units::kVelocity;
+        if (B) vcm -= from_bt(B->v_pre) / units::kVelocity;
+        const double vn_cm = std::max(0.0, -vcm.dot(n));
+        const double inv_m_red = 1.0 / A->mass + (B ? 1.0 / B->mass : 0.0);
+        E = 0.5 * vn_cm * vn_cm / inv_m_red;
+      }
       const double kp = stiffness(mat.youngs_modulus, mat.poisson_ratio);
       const double k_other = B ? kp : stiffness(s.anvil_youngs_modulus, s.anvil_poisson_ratio);
       const double share_a = std::isinf(k_other) ? 1.0 : k_other / (kp + k_other);

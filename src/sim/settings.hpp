@@ -17,6 +17,16 @@ enum class SpawnVelocity {
   PreImpact,
 };
 
+/// How the specific energy of a contact event is measured.
+enum class ContactEnergy {
+  /// 1/2 m_eff v_n^2 at the contact point (model-notes.md): the work of the loading phase. A
+  /// particle landing on a corner absorbs less than v^2/2. Default.
+  EffectiveMass,
+  /// 1/2 m_red (v_cm . n)^2 from the centroids' normal approach, m_red the pair's reduced mass:
+  /// a drop absorbs v^2/2 whatever its orientation, as the nominal energy of a drop test assumes.
+  CentroidApproach,
+};
+
 /// One settings struct for the Bullet world and the breakage layer.
 struct SimSettings {
   // --- time stepping
@@ -54,6 +64,8 @@ struct SimSettings {
   /// ... for this long is put to sleep (unit: s).
   double rest_time = 5e-5;
   // --- breakage layer
+  /// Energy measure of a contact event.
+  ContactEnergy contact_energy = ContactEnergy::EffectiveMass;
   /// Contact events whose specific energy is below this are ignored (no damage, no log entry)
   /// (unit: J/kg). In mills this cut-off changes results: many weak events add damage.
   double min_specific_energy = 1.0;

@@ -56,6 +56,37 @@ TEST(ClosedForms, FaceOnDropAbsorbsHalfVSquared) {
   }
 }
 
+TEST(ClosedForms, CornerImpactEnergyByEffectiveMassAndByCentroid) {
+  // A cube (edge a) landing on a corner at horizontal offset r from its centroid: inertia
+  // m a^2/6 about any axis, so 1/m_eff = (1/m)(1 + 6 r^2/a^2) and the event gets
+  // 1/2 v^2 / (1 + 6 r^2/a^2); the centroid measure gives v^2/2 at any orientation.
+  const double v = 10.0;
+  const Mat3 R = (Eigen::AngleAxisd(0.6, Vec3(1, 0, 0)) * Eigen::AngleAxisd(0.5, Vec3(0, 1, 0))).toRotationMatrix();
+  double e[2];
+  double r2 = 0;
+  for (int mode = 0; mode < 2; ++mode) {
+    SimSettings s;
+    s.contact_energy = mode == 0 ? ContactEnergy::EffectiveMass : ContactEnergy::CentroidApproach;
+    Lane lane(copper(), s, 1);
+    InitialBody b = cube_at(Vec3::Zero(), Vec3(0, 0, -v));
+    b.shape = transformed(b.shape, R, Vec3::Zero());
+    double zmin = 1e9;
+    for (const Vec3& p : b.shape.vertices) zmin = std::min(zmin, p.z());
+    b.shape = transformed(b.shape, Mat3::Identity(), Vec3(0, 0, 1e-6 - zmin));
+    for (const Vec3& p : b.shape.vertices) {
+      if (p.z() < 1e-6 + 1e-12) r2 = (p - mass_properties(b.shape).centroid).head<2>().squaredNorm();
+    }
+    lane.add(b);
+    while (lane.events().empty() && lane.time() < 1e-3) lane.step(1.0);
+    ASSERT_FALSE(lane.events().empty());
+    e[mode] = lane.events().front().specific_energy_a;
+  }
+  const double expected = 0.5 * v * v / (1 + 6 * r2 / (kA * kA));
+  EXPECT_NEAR(e[0], expected, 1e-3 * expected);
+  EXPECT_LT(e[0], 0.9 * 0.5 * v * v);
+  EXPECT_NEAR(e[1], 0.5 * v * v, 1e-3 * v * v);
+}
+
 TEST(ClosedForms, EventsBelowTheMinimumSpecificEnergyAreIgnored) {
   SimSettings s;
   s.min_specific_energy = 1.0;
