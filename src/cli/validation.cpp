@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "cli/drop_report.hpp"
+#include "core/hash.hpp"
 #include "model/tavares.hpp"
 
 namespace breaksim::cli {
@@ -30,9 +31,9 @@ MaterialResult run_validation(const scene::DropScene& base, const std::vector<do
     scene::DropScene sc = base;
     sc.spec.count = particles;
     // Independent drops per material and energy: the seed mixes both in.
-    std::uint64_t name_hash = 1469598103934665603ULL;
-    for (char ch : out.material) name_hash = (name_hash ^ static_cast<unsigned char>(ch)) * 1099511628211ULL;
-    sc.spec.seed = (base.spec.seed * 1000003ULL + k) ^ name_hash;
+    Fnv1a name_hash;
+    name_hash.add(out.material);
+    sc.spec.seed = (base.spec.seed * 1000003ULL + k) ^ name_hash.h;
     scene::ImpactChoice c;
     c.energy = energies[k];
     scene::apply_impact(sc, c, "validation energy");

@@ -184,7 +184,7 @@ DropScene load_drop_scene(const std::string& path) {
   }
   if (auto cam = r.table_opt("camera")) {
     auto vec = [&](const char* key) -> std::optional<Vec3> {
-      if (!cam->table_opt_exists(key)) return std::nullopt;
+      if (!cam->has(key)) return std::nullopt;
       const auto v = cam->number_array(key, 3);
       return Vec3(v[0], v[1], v[2]);
     };

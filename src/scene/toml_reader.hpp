@@ -28,7 +28,7 @@ public:
   std::optional<bool> boolean_opt(const std::string& key);
   std::vector<double> number_array(const std::string& key, size_t expected_size);
   /// True if `key` is present (it is then counted as read).
-  bool table_opt_exists(const std::string& key) { return get(key) != nullptr; }
+  bool has(const std::string& key) { return get(key) != nullptr; }
   /// A sub-table, if present.
   std::optional<TomlReader> table_opt(const std::string& key);
 

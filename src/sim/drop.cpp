@@ -10,20 +10,11 @@
 #include <Eigen/Geometry>
 
 #include "core/error.hpp"
+#include "core/hash.hpp"
 #include "core/size_distribution.hpp"
 #include "model/tavares.hpp"
 
 namespace breaksim::sim {
-namespace {
-
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-}  // namespace
 
 Mat3 random_rotation(double u1, double u2, double u3) {
   const double a = std::sqrt(1 - u1), b = std::sqrt(u1), t1 = 2 * M_PI * u2, t2 = 2 * M_PI * u3;
@@ -35,7 +26,7 @@ Mat3 random_rotation(double u1, double u2, double u3) {
 DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<ContactEvent>* events_out,
                            std::vector<LaneSnapshot>* snapshots, LaneTiming* timing, double* energy_created,
                            double* max_mass_error) {
-  const std::uint64_t lane_seed = mix(mix(spec.seed) ^ static_cast<std::uint64_t>(lane_index));
+  const std::uint64_t lane_seed = splitmix64(splitmix64(spec.seed) ^ static_cast<std::uint64_t>(lane_index));
   model::Rng rng(lane_seed);
   ConvexPolyhedron shape = scaled_to_sieve_size(spec.shape, spec.size);
   if (spec.random_orientation) {
@@ -171,7 +162,7 @@ DropResult run_drop(const DropSpec& spec, int threads, const std::function<void(
   if (progress) progress(spec.count, spec.count);
   if (!error.empty()) throw std::runtime_error(error);
 
-  std::uint64_t h = 1469598103934665603ULL;
+  Fnv1a h;
   for (size_t k = 0; k < n; ++k) {
     const DropParticle& p = r.particles[k];
     r.initial_mass += p.mass;
@@ -186,9 +177,9 @@ DropResult run_drop(const DropSpec& spec, int threads, const std::function<void(
     r.max_bodies = std::max(r.max_bodies, p.max_bodies);
     r.total_bodies_end += p.fragments;
     r.impact_energy += 0.5 * p.mass * spec.impact_velocity * spec.impact_velocity;
-    h = (h ^ p.state_hash) * 1099511628211ULL;
+    h.add_word(p.state_hash);
   }
-  r.state_hash = h;
+  r.state_hash = h.h;
   r.mass_error_relative = std::abs(r.body_mass + r.fines_mass - r.initial_mass) / r.initial_mass;
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "core/error.hpp"
+#include "core/hash.hpp"
 #include "fragmenter/fragmenter.hpp"
 #include "model/tavares.hpp"
 #include "sim/convex_hull.hpp"
@@ -34,23 +35,6 @@ Mat3 from_bt(const btMatrix3x3& m) {
     for (int j = 0; j < 3; ++j) r(i, j) = m[i][j];
   return r;
 }
-
-std::uint64_t splitmix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-struct Hasher {
-  std::uint64_t h = 1469598103934665603ULL;
-  void bytes(const void* p, size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ULL;
-  }
-  void add(double v) { bytes(&v, sizeof v); }
-  void add(std::int64_t v) { bytes(&v, sizeof v); }
-};
 
 /// Contact stiffness k = Y / (1 - nu^2) (model-notes.md); infinite for a rigid anvil.
 double stiffness(double Y, double nu) { return Y > 0 ? Y / (1.0 - nu * nu) : INFINITY; }
@@ -111,7 +95,7 @@ struct Lane::Impl {
   LaneTiming timing;
 
   Impl(const model::Material& m, const SimSettings& st, std::uint64_t sd, bool with_anvil, double half, double amass)
-      : mat(m), s(st), seed(sd), rng(splitmix(sd)), L_anvil(half), anvil_mass(amass) {
+      : mat(m), s(st), seed(sd), rng(splitmix64(sd)), L_anvil(half), anvil_mass(amass) {
     world.setGravity(btVector3(0, 0, -s.gravity * units::kAcceleration));
     btContactSolverInfo& si = world.getSolverInfo();
     si.m_numIterations = s.solver_iterations;
@@ -314,7 +298,7 @@ struct Lane::Impl {
 
     fragmenter::FragmentRequest req{b.cell, mat.density,
                                     model::progeny_distribution(mat, b.size_class, t10, s.progeny_model),
-                                    R.transpose() * (p - c), splitmix(seed ^ (0x5bd1e995ULL * (b.id + 1)))};
+                                    R.transpose() * (p - c), splitmix64(seed ^ (0x5bd1e995ULL * (b.id + 1)))};
     fragmenter::FragmenterSettings fs;
     fs.d_min = s.d_min;
     fs.impact_refinement = s.impact_refinement;
@@ -611,12 +595,6 @@ bool Lane::all_asleep() const {
   return true;
 }
 
-int Lane::ballistic_count() const {
-  int n = 0;
-  for (const auto& b : impl_->bodies) n += b->ballistic;
-  return n;
-}
-
 bool Lane::quiescent() const {
   const double g = impl_->s.gravity;
   for (const auto& b : impl_->bodies) {
@@ -628,14 +606,6 @@ bool Lane::quiescent() const {
     const double u = v.norm() + b->rb->getAngularVelocity().length() * b->size +
                      std::sqrt(2.0 * g * std::max(0.0, impl_->centroid(*b).z()));
     if (u * u >= impl_->s.min_specific_energy) return false;
-  }
-  return true;
-}
-
-bool Lane::all_separated() const {
-  if (bodies_in_contact() > 0) return false;
-  for (const auto& b : impl_->bodies) {
-    if (!b->ballistic && b->rb->isActive() && b->rb->getLinearVelocity().z() < 0) return false;
   }
   return true;
 }
@@ -667,7 +637,7 @@ std::vector<BodyView> Lane::bodies() const {
 }
 
 std::uint64_t Lane::state_hash() const {
-  Hasher h;
+  Fnv1a h;
   for (const auto& b : impl_->bodies) {
     h.add(static_cast<std::int64_t>(b->id));
     const btTransform& tf = b->rb->getWorldTransform();

@@ -114,15 +114,11 @@ public:
   /// Number of bodies touching anything (unit: count).
   int bodies_in_contact() const;
   bool all_asleep() const;
-  /// True when no body touches anything and none moves toward the anvil.
-  bool all_separated() const;
   /// True when no further event can reach min_specific_energy: every body is asleep, flying
   /// away from the anvil without contacts, or too slow (speed + spin + fall from its height)
   /// to load any contact above the threshold. The breakage state can no longer change.
   bool quiescent() const;
   int broken_count() const;
-  /// Bodies that separated and now fly in closed form.
-  int ballistic_count() const;
   const LaneTiming& timing() const;
   /// Hash of the exact state (poses, velocities, ledger, events).
   std::uint64_t state_hash() const;
