@@ -174,7 +174,12 @@ struct StudyOptions {
   std::string d_min = "0.25mm";
   std::string mesh = "ore";
   int seeds = 20;
-  fragmenter::FragmenterSettings settings;
+  std::string curves_out, cells_out;
+  fragmenter::FragmenterSettings settings = [] {
+    fragmenter::FragmenterSettings s;
+    s.learn_shape = false;  // measured: the learned table made the fine-grid error worse (README)
+    return s;
+  }();
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -229,35 +234,71 @@ int run_study(const StudyOptions& o) {
       cases.push_back({m, std::nan(""), std::nan(""), t});
     }
   }
-  std::cout << "material,P,energy_J_per_kg,t10_target,mean_max_error_points,worst_max_error_points,"
-               "mean_t10_error_points,mean_resolved_error_points,mean_fragments,mean_fines_percent,mean_ms,"
-               "mean_cpu_ms,median_cpu_ms\n";
+  // Per case: the mean over the seeds of the passing (fragments + fines) at every size of the
+  // fine grid against the target; the anchors; the seed-to-seed spread; the cost.
+  std::ostringstream curves, cells_csv;
+  cells_csv << "material,t10,seed,volume_fraction,size_over_L,planned_size_over_L\n";
+  curves << std::setprecision(10) << "material,P,t10_target,size_m,size_over_L,target_percent,mean_percent,spread_sd_points\n";
+  std::cout << "material,P,energy_J_per_kg,t10_target,seeds,max_mean_error_points,at_size_over_L,mean_t10_error_points,"
+               "err_L1.2,err_L1.5,err_L2,err_L4,err_L10,max_spread_sd_points,mean_single_max_error_points,"
+               "mean_fragments,mean_fines_percent,mean_tessellations,mean_tessellation_equivalents,mean_cpu_ms,"
+               "median_cpu_ms\n";
+  const std::vector<double> sieves = fragmenter::fine_sieves(L, st.d_min);
   for (const Case& c : cases) {
     const SizeDistribution target = model::progeny_distribution(c.mat, L, c.t10);
-    double e = 0, worst = 0, te = 0, re = 0, nfr = 0, fines = 0, ms = 0;
+    std::vector<double> sum(sieves.size(), 0.0), sum2(sieves.size(), 0.0);
+    double single = 0, nfr = 0, fines = 0, tess = 0, equiv = 0, t10sum = 0;
     std::vector<double> cpu;
     for (int seed = 1; seed <= o.seeds; ++seed) {
       fragmenter::FragmentRequest rq{parent, c.mat.density, target, std::nullopt, static_cast<std::uint64_t>(seed)};
-      const auto t0 = std::chrono::steady_clock::now();
       const double c0 = thread_cpu_ms();
       const fragmenter::FragmentResult r = fragmenter::fragment(rq, st);
       cpu.push_back(thread_cpu_ms() - c0);
-      ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      const fragmenter::PsdComparison p = fragmenter::compare_psd(r, target, st.d_min);
-      e += p.max_error;
-      worst = std::max(worst, p.max_error);
-      te += std::abs(p.t10 - p.t10_target);
-      re += p.max_resolved_error;
+      const fragmenter::PsdComparison p = fragmenter::compare_psd(r, target, st.d_min, sieves);
+      for (const auto& f : r.fragments) {
+        cells_csv << c.mat.name << "," << c.t10 << "," << seed << "," << f.volume / r.parent_volume << ","
+                  << f.sieve_size / L << "," << f.planned_size / L << "\n";
+      }
+      for (size_t k = 0; k < sieves.size(); ++k) {
+        sum[k] += p.passing[k];
+        sum2[k] += p.passing[k] * p.passing[k];
+      }
+      single += p.max_error;
+      t10sum += p.t10;
       nfr += static_cast<double>(r.fragments.size());
       fines += 100.0 * r.fines.mass / r.parent_mass;
+      tess += r.stats.tessellations;
+      equiv += r.stats.tessellation_equivalents;
     }
     const double n = o.seeds;
+    double worst = 0, at = 0, spread = 0;
+    for (size_t k = 0; k < sieves.size(); ++k) {
+      const double mean = sum[k] / n, tgt = target.passing(sieves[k]);
+      const double sd = o.seeds > 1 ? std::sqrt(std::max(0.0, (sum2[k] - n * mean * mean) / (n - 1))) : 0.0;
+      spread = std::max(spread, sd);
+      if (std::abs(mean - tgt) > worst) {
+        worst = std::abs(mean - tgt);
+        at = sieves[k] / L;
+      }
+      curves << c.mat.name << "," << (std::isnan(c.P) ? std::string("") : num(c.P)) << "," << num(c.t10) << ","
+             << sieves[k] << "," << sieves[k] / L << "," << tgt << "," << mean << "," << sd << "\n";
+    }
+    auto anchor = [&](double ratio) {
+      for (size_t k = 0; k < sieves.size(); ++k) {
+        if (std::abs(sieves[k] - L / ratio) <= 1e-9 * L) return num(sum[k] / n - target.passing(sieves[k]));
+      }
+      return std::string("");
+    };
     std::cout << c.mat.name << "," << (std::isnan(c.P) ? std::string("") : num(c.P)) << ","
-              << (std::isnan(c.E) ? std::string("") : num(c.E)) << "," << num(c.t10) << "," << num(e / n) << ","
-              << num(worst) << "," << num(te / n) << "," << num(re / n) << "," << num(nfr / n) << "," << num(fines / n)
-              << "," << num(ms / n) << "," << num(std::accumulate(cpu.begin(), cpu.end(), 0.0) / n) << ","
-              << num(median(cpu)) << std::endl;
+              << (std::isnan(c.E) ? std::string("") : num(c.E)) << "," << num(c.t10) << "," << o.seeds << ","
+              << num(worst) << "," << num(at) << "," << num(std::abs(t10sum / n - target.passing(0.1 * L))) << ","
+              << anchor(1.2) << "," << anchor(1.5) << "," << anchor(2) << "," << anchor(4) << "," << anchor(10) << ","
+              << num(spread) << "," << num(single / n) << "," << num(nfr / n) << "," << num(fines / n) << ","
+              << num(tess / n) << "," << num(equiv / n) << ","
+              << num(std::accumulate(cpu.begin(), cpu.end(), 0.0) / n) << "," << num(median(cpu)) << std::endl;
   }
+  if (!o.curves_out.empty()) write_file_atomic(o.curves_out, curves.str());
+  if (!o.cells_out.empty()) write_file_atomic(o.cells_out, cells_csv.str());
   return 0;
 }
 
@@ -289,16 +330,25 @@ void add_fragment_study_command(CLI::App& app, int& exit_code) {
   c->add_option("--d-min", o->d_min, "Minimum fragment size")->capture_default_str();
   c->add_option("--mesh", o->mesh, "Parent shape")->capture_default_str();
   c->add_option("--seeds", o->seeds, "Seeds per case (1..n)")->capture_default_str();
-  c->add_option("--shape-passes", o->settings.shape_passes, "Layouts tried per parent")->capture_default_str();
-  c->add_option("--correction-rounds", o->settings.correction_rounds, "Size-class corrections per layout")
+  c->add_option("--curves", o->curves_out, "CSV file for the mean passing and spread at every size of the fine grid");
+  c->add_option("--cells", o->cells_out, "CSV file with every fragment's volume fraction, size and planned size");
+  c->add_option("--learn-shape", o->settings.learn_shape, "Learn the shape factors of the parent shape (cached)")
       ->capture_default_str();
-  c->add_option("--target-error", o->settings.target_error, "Stop when the objective is within this (points)")
+  c->add_option("--shape-factor", o->settings.shape_factor, "Cell volume / sieve size^3 of the plan")->capture_default_str();
+  c->add_option("--coarse-cells", o->settings.coarse_cells, "Fragments of the coarse level (0 = one level)")
+      ->capture_default_str();
+  c->add_option("--coarse-newton", o->settings.coarse_newton_iterations, "Newton iterations of the coarse level")
+      ->capture_default_str();
+  c->add_option("--coarse-size-rounds", o->settings.coarse_size_rounds, "Size-correction rounds of the coarse level")
+      ->capture_default_str();
+  c->add_option("--slab-size", o->settings.slab_size, "Largest planned fragment seeded as a slab from this size (L)")
+      ->capture_default_str();
+  c->add_option("--slab-depth", o->settings.slab_depth, "Slab seed depth along the shortest axis (0..1)")->capture_default_str();
+  c->add_option("--fine-newton", o->settings.fine_newton_iterations, "Newton iterations of the fine level")
       ->capture_default_str();
   c->add_option("--volume-tolerance", o->settings.volume_tolerance, "Relative cell-volume tolerance of the weight fit")
       ->capture_default_str();
   c->add_option("--own-cell-margin", o->settings.own_cell_margin, "Initial weights keep each seed in its own cell (0 = off)")
-      ->capture_default_str();
-  c->add_option("--max-newton-iterations", o->settings.max_newton_iterations, "Newton iterations per weight fit")
       ->capture_default_str();
   c->add_option("--step-face-limit", o->settings.step_face_limit, "Newton step bound: face shift / cell radius (0 = off)")
       ->capture_default_str();

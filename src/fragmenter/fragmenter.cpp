@@ -10,6 +10,9 @@
 #include <random>
 #include <memory>
 #include <sstream>
+#include <future>
+#include <map>
+#include <mutex>
 
 #include "core/error.hpp"
 
@@ -34,6 +37,14 @@ struct Plane {
   double d;   // n . x <= d inside
 };
 
+// A convex region of the unit-size parent (the parent itself, or one power cell of it that is
+// cut further): its face planes and bounding box, unit coordinates.
+struct Region {
+  std::vector<Plane> planes;
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
+  double volume = 0.0;
+};
+
 // The parent normalised to unit sieve size about its centroid: unit = (real - centre) / scale.
 struct UnitParent {
   ConvexPolyhedron poly;
@@ -42,6 +53,7 @@ struct UnitParent {
   Vec3 centre = Vec3::Zero();
   double scale = 1.0;
   double volume = 0.0;
+  Region region;  // the whole parent as a region
 };
 
 std::string num(double v) {
@@ -74,12 +86,13 @@ UnitParent normalise(const ConvexPolyhedron& p) {
   }
   bounds(u.poly, u.lo, u.hi);
   u.volume = mass_properties(u.poly).volume;
+  u.region = Region{u.planes, u.lo, u.hi, u.volume};
   return u;
 }
 
 // Every check that keeps Voro++ away from exit(): finite seeds strictly inside the parent, no
 // near-duplicates, a bounded count.
-void check_seeds(const UnitParent& u, const std::vector<Vec3>& s) {
+void check_seeds(const Region& u, const std::vector<Vec3>& s) {
   if (s.empty()) throw InputError("fragmenter: no seeds");
   if (s.size() > static_cast<size_t>(kMaxCellsHard)) {
     throw InputError("fragmenter: " + std::to_string(s.size()) + " seeds exceed the bound of " +
@@ -125,13 +138,17 @@ struct Tessellation {
 // weights == nullptr: plain Voronoi (container); else radical (container_poly, r = sqrt(w - min w)).
 class Tessellator {
 public:
-  explicit Tessellator(const UnitParent& u) : u_(u) {
+  explicit Tessellator(const Region& u) : u_(u) {
     lo_ = u.lo - Vec3::Constant(1e-3);
     hi_ = u.hi + Vec3::Constant(1e-3);
   }
 
+  /// Cell computations of every pass so far (a plain tessellation of n cells counts n).
+  long long cells_computed() const { return cells_computed_; }
+
   Tessellation run(const std::vector<Vec3>& seeds, const std::vector<double>* weights, bool extract) {
     const int n = static_cast<int>(seeds.size());
+    cells_computed_ += n;
     Tessellation t;
     t.cells.resize(n);
     if (weights) {
@@ -212,76 +229,19 @@ private:
     } while (vl.inc());
   }
 
-  const UnitParent& u_;
+  const Region& u_;
   Vec3 lo_, hi_;
   std::unique_ptr<voro::container_poly> poly_;
   int poly_n_ = -1;
+  long long cells_computed_ = 0;
   voro::voronoicell_neighbor c_;
   std::vector<double> verts_;
   std::vector<int> fverts_;
 };
 
-// Target fragments per size class. The classes are the sieve intervals of the evaluation
-// series (sqrt(2) from L down to d_min, plus L/10 so that t10 is a class boundary). Class c
-// holds the target mass M_c = P(b_c) - P(a_c); it is cut into n_c fragments of the class's
-// geometric-mean size x_c, n_c = round(M_c V0 / (k_c x_c^3)), with k_c the volume / sieve
-// size^3 of a cell (measured on the previous pass). A fragment only has to land inside its
-// class (a factor sqrt(2) in size) for the sieve analysis to match.
-struct Targets {
-  std::vector<double> volume;  // unit coordinates, coarse to fine
-  std::vector<int> cls;        // class of each fragment
-};
-
-struct Classes {
-  std::vector<double> lo, hi, mass;  // unit sizes; mass as a fraction of the parent
-};
-
-Classes make_classes(const SizeDistribution& target, double L, const std::vector<double>& sieve_unit) {
-  std::vector<double> e = sieve_unit;  // descending, ends at d
-  e.push_back(0.1);
-  std::sort(e.begin(), e.end(), std::greater<double>());
-  e.erase(std::unique(e.begin(), e.end(), [](double x, double y) { return std::abs(x - y) < 1e-12; }), e.end());
-  while (!e.empty() && e.back() < sieve_unit.back() * (1 - 1e-12)) e.pop_back();  // L/10 below d_min
-  Classes c;
-  for (size_t k = 0; k + 1 < e.size(); ++k) {
-    c.hi.push_back(e[k]);
-    c.lo.push_back(e[k + 1]);
-    c.mass.push_back(std::max(0.0, target.passing(e[k] * L) - target.passing(e[k + 1] * L)) / 100.0);
-  }
-  return c;
-}
-
-Targets class_targets(const Classes& c, double V0, const std::vector<double>& k_cls, int max_fragments, Rng& rng) {
-  const size_t nc = c.mass.size();
-  std::vector<double> n(nc, 0.0);
-  double total = 0.0;
-  for (size_t k = 0; k < nc; ++k) {
-    if (!(c.mass[k] > 0)) continue;
-    const double x = std::sqrt(c.lo[k] * c.hi[k]);
-    n[k] = std::max(1.0, std::round(c.mass[k] * V0 / (k_cls[k] * x * x * x)));
-    total += n[k];
-  }
-  // Over the budget: fewer, larger fragments in every class.
-  if (total > max_fragments) {
-    for (double& v : n) v = v > 0 ? std::max(1.0, std::floor(v * max_fragments / total)) : 0.0;
-  }
-  Targets t;
-  for (size_t k = 0; k < nc; ++k) {
-    const int m = static_cast<int>(n[k]);
-    if (m == 0) continue;
-    std::vector<double> w(m);
-    double sw = 0.0;
-    for (double& x : w) sw += (x = 0.75 + 0.5 * uniform01(rng));  // +-25 % spread in volume
-    for (int i = 0; i < m; ++i) {
-      t.volume.push_back(c.mass[k] * V0 * w[i] / sw);
-      t.cls.push_back(static_cast<int>(k));
-    }
-  }
-  return t;
-}
-
-// Point uniformly inside the parent, at least `inset` inside every face plane.
-Vec3 sample_inside(const UnitParent& u, Rng& rng, double inset) {
+// Point uniformly inside the region, at least `inset` inside every face plane (rejection from
+// the bounding box); `fallback` (a point known to be inside) if none is found.
+Vec3 sample_inside(const Region& u, Rng& rng, double inset, const Vec3& fallback) {
   for (int tries = 0; tries < 10000; ++tries) {
     Vec3 x;
     for (int a = 0; a < 3; ++a) x[a] = u.lo[a] + (u.hi[a] - u.lo[a]) * uniform01(rng);
@@ -289,7 +249,14 @@ Vec3 sample_inside(const UnitParent& u, Rng& rng, double inset) {
     for (const Plane& pl : u.planes) in = in && pl.n.dot(x) <= pl.d - inset;
     if (in) return x;
   }
-  return Vec3::Zero();  // the centroid: inside any convex parent
+  return fallback;
+}
+
+bool inside(const Region& u, const Vec3& x, double inset) {
+  for (const Plane& pl : u.planes) {
+    if (!(pl.n.dot(x) <= pl.d - inset)) return false;
+  }
+  return true;
 }
 
 // Surface point of the parent along `dir` from the centroid (unit coordinates).
@@ -302,20 +269,21 @@ Vec3 surface_point(const UnitParent& u, const Vec3& dir) {
   return t * dir;
 }
 
+double equivalent_radius(double v) { return std::cbrt(3.0 * v / (4.0 * kPi)); }
+
 struct Layout {
   std::vector<Vec3> seeds;
   std::vector<double> w;       // power weights (unit length^2)
   std::vector<double> target;  // target volumes (unit length^3)
-  int n_fragments = 0;         // cells [0, n_fragments) are fragments, the rest the fines region
 };
 
 // Best-candidate placement: cell i (equivalent radius rho) prefers candidates far from the
-// seeds already placed (relative to the radii) and at the distance from the impact point at
+// seeds already placed (relative to the radii) and at the distance D from the impact point at
 // which its volume rank puts it (small cells near the impact, large far away), weighted by beta.
 class Placer {
 public:
-  Placer(const UnitParent& u, const Vec3& impact, double beta, Rng& rng)
-      : u_(u), q_(impact), beta_(beta), rng_(rng) {}
+  Placer(const Region& u, const Vec3& inside_point, const Vec3& impact, double beta, Rng& rng)
+      : u_(u), in_(inside_point), q_(impact), beta_(beta), rng_(rng) {}
 
   /// A seed already placed, of equivalent radius rho.
   void add(const Vec3& x, double rho) {
@@ -324,11 +292,11 @@ public:
   }
 
   Vec3 place(double rho, double D) {
-    Vec3 best = Vec3::Zero();
+    Vec3 best = in_;
     double best_score = -1e300;
     const double inset = std::clamp(0.3 * rho, 1e-4, 0.05);
     for (int c = 0; c < 12; ++c) {
-      const Vec3 x = sample_inside(u_, rng_, inset);
+      const Vec3 x = sample_inside(u_, rng_, inset, in_);
       double sep = 1.5;
       for (size_t j = 0; j < pos_.size(); ++j) sep = std::min(sep, (x - pos_[j]).norm() / (rho + rad_[j]));
       if (sep * rho < 10 * kMinSeedDistance) continue;
@@ -338,50 +306,45 @@ public:
         best = x;
       }
     }
-    if (best_score == -1e300) best = sample_inside(u_, rng_, inset);
-    pos_.push_back(best);
-    rad_.push_back(rho);
+    if (best_score == -1e300) best = sample_inside(u_, rng_, 1e-4, in_);
+    add(best, rho);
     return best;
   }
 
 private:
-  const UnitParent& u_;
-  Vec3 q_;
+  const Region& u_;
+  Vec3 in_, q_;
   double beta_;
   Rng& rng_;
   std::vector<Vec3> pos_;
   std::vector<double> rad_;
 };
 
-double equivalent_radius(double v) { return std::cbrt(3.0 * v / (4.0 * kPi)); }
-
-// Lays out seeds for fragment targets plus `nf` fines cells of volume vf each.
-Layout make_layout(const UnitParent& u, const Targets& t, int nf, double vf, const Vec3& impact, double beta,
-                   Rng& rng, const Layout* existing = nullptr) {
+// Seeds for cells of the given target volumes inside the region, largest first. A cell's
+// distance from the impact is that of its "shell": the volume of the smaller cells (plus
+// `inner_volume`, the volume of a region kept next to the impact) as a half-ball around it.
+// `fixed` seeds (with their equivalent radii) are already there and are kept apart from.
+Layout make_layout(const Region& region, const Vec3& inside_point, const std::vector<double>& target,
+                   double inner_volume, const Vec3& impact, double beta, Rng& rng,
+                   const std::vector<std::pair<Vec3, double>>& fixed = {}) {
   Layout L;
-  L.n_fragments = static_cast<int>(t.volume.size());
-  L.target = t.volume;
-  for (int i = 0; i < nf; ++i) L.target.push_back(vf);
-  const int n = static_cast<int>(L.target.size());
-  // Distance from the impact of each cell's "shell": cumulative volume of the smaller cells as
-  // a half-ball around the impact point.
+  L.target = target;
+  const int n = static_cast<int>(target.size());
   std::vector<int> asc(n);
   std::iota(asc.begin(), asc.end(), 0);
-  std::stable_sort(asc.begin(), asc.end(), [&](int a, int b) { return L.target[a] < L.target[b]; });
+  std::stable_sort(asc.begin(), asc.end(), [&](int a, int b) { return target[a] < target[b]; });
   std::vector<double> D(n);
-  double W = 0.0;
+  double W = inner_volume;
   for (int i : asc) {
-    D[i] = std::cbrt(3.0 * (W + 0.5 * L.target[i]) / (2.0 * kPi));
-    W += L.target[i];
+    D[i] = std::cbrt(3.0 * (W + 0.5 * target[i]) / (2.0 * kPi));
+    W += target[i];
   }
-  Placer placer(u, impact, beta, rng);
-  if (existing) {
-    for (size_t i = 0; i < existing->seeds.size(); ++i) placer.add(existing->seeds[i], equivalent_radius(existing->target[i]));
-  }
+  Placer placer(region, inside_point, impact, beta, rng);
+  for (const auto& [x, rho] : fixed) placer.add(x, rho);
   L.seeds.resize(n);
   L.w.resize(n);
   for (auto it = asc.rbegin(); it != asc.rend(); ++it) {
-    const double rho = equivalent_radius(L.target[*it]);
+    const double rho = equivalent_radius(target[*it]);
     L.seeds[*it] = placer.place(rho, D[*it]);
     L.w[*it] = rho * rho;
   }
@@ -390,7 +353,7 @@ Layout make_layout(const UnitParent& u, const Targets& t, int nf, double vf, con
 
 // Lowers weights until every seed lies strictly inside its own power cell: w_j - w_i <= c d_ij^2
 // for every pair (c < 1). Then no cell can be empty (its seed is inside it and inside the
-// parent), so no pass is spent on a guess that empties cells. Weights only decrease, one pair
+// region), so no pass is spent on a guess that empties cells. Weights only decrease, one pair
 // at a time (a shortest-path-like relaxation, a few sweeps); pairs farther apart than
 // sqrt((max w - min w) / c) cannot bind and are skipped via a sort on x.
 // Returns false if it did not settle within the sweeps (the caller falls back to shrinking).
@@ -435,36 +398,31 @@ double residual_norm(const Tessellation& t, const std::vector<double>& T) {
   return std::sqrt(s);
 }
 
+struct FitOptions {
+  int max_newton = 0;          // Newton steps
+  double rel_tol = 0.05;       // stop when every cell is within rel_tol * V + abs_tol
+  double abs_tol = 0.0;        // unit length^3
+  double step_face_limit = 2.0;
+  double own_cell_margin = 0.8;
+};
+
 // Damped Newton on the power weights (semi-discrete optimal transport): dV_i/dw_j = -A_ij/(2 d_ij)
 // for neighbours, dV_i/dw_i = sum_j A_ij/(2 d_ij). A step is accepted only if no cell empties and
-// the residual drops; otherwise it is halved.
-// `start`, if given, is the tessellation at the current seeds and weights (saves one pass).
-// With `extract_last` every pass extracts the cells' polyhedra (cheap next to computing them),
-// so the accepted one needs no extra pass.
-Tessellation fit_weights(const UnitParent& u, Tessellator& tess, Layout& L, const FragmenterSettings& st, int& tessellations,
-                         bool extract_last, const Tessellation* start = nullptr) {
+// the residual drops; otherwise it is halved. Every pass extracts the cells' polyhedra, so the
+// accepted one needs no extra pass. `tessellations` counts the passes.
+Tessellation fit_weights(Tessellator& tess, Layout& L, const FitOptions& o, int& tessellations, bool warm = false) {
   const int n = static_cast<int>(L.seeds.size());
-  const double abs_tol = st.volume_abs_tolerance * u.volume;
-  Tessellation t;
-  bool has_polys = false;  // whether t holds the cells' polyhedra
-  if (start) {
-    t = *start;
-    has_polys = true;
-  } else {
-    if (st.own_cell_margin > 0) make_seeds_own_cells(L.seeds, L.w, st.own_cell_margin);
-    t = tess.run(L.seeds, &L.w, extract_last);
-    ++tessellations;
-    has_polys = extract_last;
-  }
+  if (o.own_cell_margin > 0 && !warm) make_seeds_own_cells(L.seeds, L.w, o.own_cell_margin);
+  Tessellation t = tess.run(L.seeds, &L.w, true);
+  ++tessellations;
   // An initial guess that still empties a cell is shrunk toward the plain Voronoi diagram (never empty).
   for (int shrink = 0; t.empty > 0 && shrink < 4; ++shrink) {
     for (double& w : L.w) w *= shrink == 3 ? 0.0 : 0.25;
-    t = tess.run(L.seeds, &L.w, extract_last);
+    t = tess.run(L.seeds, &L.w, true);
     ++tessellations;
-    has_polys = extract_last;
   }
-  for (int it = 0; it < st.max_newton_iterations; ++it) {
-    if (fit_error(t, L.target, st.volume_tolerance, abs_tol) <= 1.0) break;
+  for (int it = 0; it < o.max_newton; ++it) {
+    if (fit_error(t, L.target, o.rel_tol, o.abs_tol) <= 1.0) break;
     std::vector<Eigen::Triplet<double>> trip;
     std::vector<double> diag(n, 0.0);
     for (int i = 0; i < n; ++i) {
@@ -483,7 +441,10 @@ Tessellation fit_weights(const UnitParent& u, Tessellator& tess, Layout& L, cons
     int dn = 0;
     for (double d : diag) {
       dmax = std::max(dmax, d);
-      if (d > 0) { dsum += d; ++dn; }
+      if (d > 0) {
+        dsum += d;
+        ++dn;
+      }
     }
     const double dmean = dn ? dsum / dn : 1.0;
     for (int i = 0; i < n; ++i) trip.emplace_back(i, i, (diag[i] > 0 ? diag[i] : dmean) + 1e-9 * dmax);
@@ -496,13 +457,12 @@ Tessellation fit_weights(const UnitParent& u, Tessellator& tess, Layout& L, cons
     const Eigen::VectorXd dw = solver.solve(r);
     if (!dw.allFinite()) break;
     const double r0 = residual_norm(t, L.target);
-    bool accepted = false;
     // Predicted step bound: the face between neighbours i and j moves by (dw_j - dw_i) / (2 d_ij)
     // into cell i; a step that moves a face by more than `step_face_limit` of the cell's
     // equivalent radius would likely empty or invert it, so the step starts shorter instead of
     // being found by halving (each halving is a pass).
     double alpha = 1.0;
-    if (st.step_face_limit > 0) {
+    if (o.step_face_limit > 0) {
       for (int i = 0; i < n; ++i) {
         const CellData& cd = t.cells[i];
         if (!(cd.volume > 0)) continue;
@@ -510,125 +470,121 @@ Tessellation fit_weights(const UnitParent& u, Tessellator& tess, Layout& L, cons
         for (int j : cd.nbr) {
           if (j < 0 || j == i || j >= n) continue;
           const double shift = (dw[j] - dw[i]) / (2.0 * (L.seeds[i] - L.seeds[j]).norm());
-          if (alpha * shift > st.step_face_limit * ri) alpha = st.step_face_limit * ri / shift;
+          if (alpha * shift > o.step_face_limit * ri) alpha = o.step_face_limit * ri / shift;
         }
       }
     }
+    bool accepted = false;
     for (int ls = 0; ls < 6 && !accepted; ++ls, alpha *= 0.5) {
       std::vector<double> w2 = L.w;
       for (int i = 0; i < n; ++i) w2[i] += alpha * dw[i];
-      Tessellation t2 = tess.run(L.seeds, &w2, extract_last);
+      Tessellation t2 = tess.run(L.seeds, &w2, true);
       ++tessellations;
       if (t2.empty <= t.empty && residual_norm(t2, L.target) < (1.0 - 0.25 * alpha) * r0) {
         L.w = std::move(w2);
         t = std::move(t2);
-        has_polys = extract_last;
         accepted = true;
       }
     }
     if (!accepted) break;
   }
-  if (extract_last && !has_polys) {
-    t = tess.run(L.seeds, &L.w, true);
-    ++tessellations;
-  }
   return t;
 }
 
-// Sieve analysis of the unit-size cells of a tessellation: max error (points) of fragments +
-// lumped fines against the target, used to keep the best shape pass.
-double unit_psd_error(const Tessellation& t, const Layout& L, const std::vector<double>& sieve_unit,
-                      const std::vector<double>& target_at, const std::vector<double>& weight, double d_unit,
-                      std::vector<double>& sizes) {
-  std::vector<double> sz, ms;
-  sizes.assign(L.seeds.size(), 0.0);
-  for (size_t i = 0; i < L.seeds.size(); ++i) {
-    const CellData& cd = t.cells[i];
-    if (!(cd.volume > 0)) continue;
-    const bool fine = static_cast<int>(i) >= L.n_fragments;
-    sizes[i] = fine ? 0.0 : sieve_size(cd.poly);
-    sz.push_back(fine ? 0.5 * d_unit : sizes[i]);
-    ms.push_back(cd.volume);
+// The region of one power cell (unit coordinates): oriented CCW from outside, its face planes
+// (degenerate faces carry none) and its bounding box.
+Region region_of_cell(ConvexPolyhedron poly, Vec3& centroid) {
+  MassProperties mp = mass_properties(poly);
+  if (mp.volume < 0) {
+    for (auto& f : poly.faces) std::reverse(f.begin(), f.end());
+    mp = mass_properties(poly);
   }
-  const std::vector<double> p = passing_of(sieve_unit, sz, ms);
-  double e = 0.0;
-  for (size_t k = 0; k < p.size(); ++k) e = std::max(e, weight[k] * std::abs(p[k] - target_at[k]));
-  return e;
+  Region r;
+  r.volume = mp.volume;
+  centroid = mp.centroid;
+  for (size_t f = 0; f < poly.faces.size(); ++f) {
+    Plane pl;
+    face_plane(poly, f, pl.n, pl.d);
+    if (!pl.n.allFinite()) continue;
+    bool dup = false;
+    for (const Plane& q : r.planes) dup = dup || (q.n.dot(pl.n) > 1 - 1e-12 && std::abs(q.d - pl.d) < 1e-12);
+    if (!dup) r.planes.push_back(pl);
+  }
+  bounds(poly, r.lo, r.hi);
+  return r;
 }
 
-// Size-class correction: with each cell's shape held fixed, a cell of volume V has the sieve
-// size s (V / V_now)^(1/3). Coordinate descent over the fragment cells (coarse first) tries
-// moving each one to its class's lower edge, middle or upper edge (5 % inside), the other
-// fragments scaled to keep the total, and keeps a move when the predicted sieve error drops.
-// Sets the new target volumes; returns the predicted error (points).
-double correct_volumes(const Tessellation& t, Layout& L, const std::vector<double>& sizes, const std::vector<int>& frag_cls,
-                       const Classes& cls, const std::vector<double>& sieve_unit, const std::vector<double>& target_at,
-                       const std::vector<double>& weight, double V0) {
-  const int nF = L.n_fragments;
-  std::vector<int> live;
-  std::vector<double> V(nF, 0.0);
-  double fixed = 0.0;  // fines cells and empty or sizeless cells: pass every sieve >= d
-  for (int i = 0; i < static_cast<int>(L.seeds.size()); ++i) {
-    const double v = t.cells[i].volume;
-    if (i < nF && v > 0 && sizes[i] > 0) {
-      live.push_back(i);
-      V[i] = v;
-    } else {
-      fixed += v;
-    }
-  }
-  std::sort(live.begin(), live.end(), [&](int a, int b) { return V[a] > V[b]; });
-  // Predicted size of every live cell at volumes W: S[i] = sizes[i] (W[i] / V[i])^(1/3).
-  std::vector<double> W = V, S = sizes;
-  auto error = [&](int changed, double w_changed, double s_changed, double scale_others) {
-    const double grow = std::cbrt(scale_others);
-    double e = 0.0;
-    for (size_t k = 0; k < sieve_unit.size(); ++k) {
-      double pass = fixed;
-      for (int i : live) {
-        if (i == changed) {
-          if (s_changed <= sieve_unit[k]) pass += w_changed;
-        } else if (S[i] * grow <= sieve_unit[k]) {
-          pass += W[i] * scale_others;
-        }
-      }
-      e = std::max(e, weight[k] * std::abs(100.0 * pass / V0 - target_at[k]));
-    }
-    return e;
-  };
-  double total = 0.0;
-  for (int i : live) total += W[i];
-  double best = error(-1, 0.0, 0.0, 1.0);
-  for (int sweep = 0; sweep < 2; ++sweep) {
-    bool moved = false;
-    for (int i : live) {
-      const int c = frag_cls[i];
-      const double want[3] = {cls.lo[c] * 1.05, std::sqrt(cls.lo[c] * cls.hi[c]), cls.hi[c] / 1.05};
-      for (double sw : want) {
-        const double wi = W[i] * std::pow(sw / S[i], 3.0);
-        if (!(wi < 0.9 * total)) continue;
-        const double scale = (total - wi) / (total - W[i]);
-        const double e = error(i, wi, sw, scale);
-        if (e < best - 1e-9) {
-          best = e;
-          const double grow = std::cbrt(scale);
-          for (int j : live) {
-            if (j == i) continue;
-            W[j] *= scale;
-            S[j] *= grow;
-          }
-          W[i] = wi;
-          S[i] = sw;
-          moved = true;
-          break;
-        }
-      }
-    }
-    if (!moved) break;
-  }
-  for (int i : live) L.target[i] = W[i];
-  return best;
+
+}  // namespace
+double ShapeFactors::at(double s) const {
+  if (k.empty()) return 0.4;
+  const double x = -std::log2(std::max(s, 1e-300)) / step;
+  if (!(x > 0)) return k.front();
+  const size_t i = static_cast<size_t>(x);
+  if (i + 1 >= k.size()) return k.back();
+  const double f = x - static_cast<double>(i);
+  return k[i] * (1 - f) + k[i + 1] * f;
 }
+
+std::vector<PlannedFragment> plan_fragments(const SizeDistribution& target, double L, double V0, double d_min,
+                                            const ShapeFactors& kf, int max_fragments, std::mt19937_64& rng) {
+  // The mass axis from the coarse end (retained fraction 0) to where the fines begin
+  // (retained 1 - P(d_min)) is cut into consecutive pieces. A piece starting at q, with its size
+  // taken at the fraction theta ~ U(0,1) of its own extent, has the volume of a cell of that size:
+  // Delta V0 = k s^3, s = x(q + theta Delta); Delta is the root of that (bisection).
+  const double q_end = 1.0 - target.passing(d_min) / 100.0;
+  // The target's quantiles tabulated once (1024 sizes, log-spaced from d_min / 2 to L; linear in
+  // log size between them): the walk asks for thousands of them, and each inversion of the
+  // monotone cubic costs a root search.
+  constexpr int kN = 1024;
+  std::vector<double> lx(kN), ret(kN);  // ln(unit size), retained fraction (decreasing in size)
+  const double a = std::log(0.5 * d_min / L);
+  for (int i = 0; i < kN; ++i) {
+    lx[i] = a + (0.0 - a) * i / (kN - 1);
+    ret[i] = 1.0 - target.passing(std::exp(lx[i]) * L) / 100.0;
+  }
+  ret[kN - 1] = 0.0;
+  auto x_of = [&](double p) {  // unit size at retained fraction p
+    if (p <= 0) return 1.0;
+    // ret is non-increasing in i: find the last i with ret[i] >= p
+    int lo = 0, hi = kN - 1;
+    if (p >= ret[0]) return std::exp(lx[0]);
+    while (hi - lo > 1) {
+      const int mid = (lo + hi) / 2;
+      (ret[mid] >= p ? lo : hi) = mid;
+    }
+    const double f = ret[lo] > ret[hi] ? (ret[lo] - p) / (ret[lo] - ret[hi]) : 0.0;
+    return std::exp(lx[lo] + f * (lx[hi] - lx[lo]));
+  };
+  std::vector<PlannedFragment> out;
+  double q = 0.0;
+  while (q < q_end * (1 - 1e-12) && static_cast<int>(out.size()) < max_fragments) {
+    const double theta = uniform01(rng);
+    const double room = q_end - q;
+    auto g = [&](double D) {
+      const double s = x_of(q + theta * D);
+      return D - kf.at(s) * s * s * s / V0;
+    };
+    double D;
+    if (g(room) <= 0) {
+      D = room;  // the last piece takes what is left
+    } else {
+      double lo = 0.0, hi = room;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (g(mid) > 0 ? hi : lo) = mid;
+      }
+      D = 0.5 * (lo + hi);
+    }
+    if (static_cast<int>(out.size()) + 1 == max_fragments) D = room;
+    const double s = x_of(q + theta * D);
+    out.push_back({D * V0, s});
+    q += D;
+  }
+  return out;
+}
+
+namespace {
 
 std::vector<double> psd_sieves(double L, double d_min) {
   std::vector<double> s = sqrt2_sieve_series(L, d_min);
@@ -636,9 +592,23 @@ std::vector<double> psd_sieves(double L, double d_min) {
   return s;
 }
 
+// A point inside the region next to the impact point: the impact pulled toward `centre` (a
+// point inside) by about `depth`, further if needed, at least `inset` inside every plane.
+Vec3 point_near(const Region& r, const Vec3& impact, const Vec3& centre, double depth, double inset) {
+  const double dist = (impact - centre).norm();
+  double t = dist > 0 ? std::clamp(depth / dist, 0.02, 1.0) : 1.0;
+  for (int k = 0; k < 40; ++k, t = std::min(1.0, 1.5 * t)) {
+    const Vec3 p = impact + t * (centre - impact);
+    if (inside(r, p, inset)) return p;
+    if (t >= 1.0) break;
+  }
+  return centre;
+}
+
 }  // namespace
 
-FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st) {
+namespace {
+void validate_settings(const FragmentRequest& rq, const FragmenterSettings& st) {
   // ---- validation: every check before Voro++ is reached ----
   if (!(rq.density > 0) || !std::isfinite(rq.density)) throw InputError("fragmenter: density must be positive");
   if (!(st.d_min > 0) || !std::isfinite(st.d_min)) throw InputError("fragmenter: d_min must be positive");
@@ -648,12 +618,51 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
   if (st.max_cells < 2 || st.max_cells > kMaxCellsHard) {
     throw InputError("fragmenter: max_cells must be in [2, " + std::to_string(kMaxCellsHard) + "]");
   }
-  if (!(st.volume_tolerance > 0) || !(st.volume_abs_tolerance > 0) || st.max_newton_iterations < 0 ||
-      st.shape_passes < 1 || st.correction_rounds < 0 || !(st.target_error >= 0) || st.fines_cells < 1 || st.fines_classes < 1 ||
-      !(st.own_cell_margin >= 0 && st.own_cell_margin < 1) ||
-      !(st.step_face_limit >= 0)) {
-    throw InputError("fragmenter: fit settings out of range");
+  if (!(st.volume_tolerance > 0 && st.volume_tolerance < 1)) throw InputError("fragmenter: volume_tolerance must be in (0, 1)");
+  if (!(st.volume_abs_tolerance > 0 && st.volume_abs_tolerance < 1)) {
+    throw InputError("fragmenter: volume_abs_tolerance must be in (0, 1)");
   }
+  if (!(st.shape_factor > 0.01 && st.shape_factor < 10)) throw InputError("fragmenter: shape_factor must be in (0.01, 10)");
+  if (st.calibration_seeds < 1 || st.calibration_seeds > 1000 || st.calibration_rounds < 1 || st.calibration_rounds > 10) {
+    throw InputError("fragmenter: calibration_seeds must be in [1, 1000] and calibration_rounds in [1, 10]");
+  }
+  if (!(st.slab_depth > 0 && st.slab_depth < 1) || !(st.slab_size > 0)) {
+    throw InputError("fragmenter: slab_depth must be in (0, 1) and slab_size > 0");
+  }
+  if (!(st.fine_fit_mass >= 0 && st.fine_fit_mass <= 1)) throw InputError("fragmenter: fine_fit_mass must be in [0, 1]");
+  if (st.coarse_size_rounds < 0 || st.coarse_size_rounds > 10) throw InputError("fragmenter: coarse_size_rounds must be in [0, 10]");
+  if (st.coarse_cells < 0 || st.coarse_newton_iterations < 0 || st.coarse_newton_iterations > 100 ||
+      st.fine_newton_iterations < 0 || st.fine_newton_iterations > 100) {
+    throw InputError("fragmenter: coarse_cells must be >= 0 and the Newton iterations in [0, 100]");
+  }
+  if (st.fines_cells < 1 || st.fines_classes < 1 || st.fines_cells > 1000 || st.fines_classes > 1000) {
+    throw InputError("fragmenter: fines_cells and fines_classes must be in [1, 1000]");
+  }
+  if (!(st.own_cell_margin >= 0 && st.own_cell_margin < 1)) throw InputError("fragmenter: own_cell_margin must be in [0, 1)");
+  if (!(st.step_face_limit >= 0) || !std::isfinite(st.step_face_limit)) {
+    throw InputError("fragmenter: step_face_limit must be >= 0");
+  }
+}
+
+FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings& st, const ShapeFactors& kf);
+}  // namespace
+
+FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st) {
+  validate_settings(rq, st);
+  check_parent(rq.parent);
+  if (!(st.d_min < sieve_size(rq.parent))) {
+    throw InputError("fragmenter: d_min (" + num(st.d_min) + " m) must be below the parent size (" +
+                     num(sieve_size(rq.parent)) + " m)");
+  }
+  if (st.learn_shape) return fragment_with(rq, st, *learned_shape_factors(rq.parent, st));
+  ShapeFactors c;
+  c.k = {st.shape_factor};
+  return fragment_with(rq, st, c);
+}
+
+namespace {
+FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings& st, const ShapeFactors& kf) {
+  validate_settings(rq, st);
   const UnitParent u = normalise(rq.parent);
   const double Lsize = u.scale;
   if (!(st.d_min < Lsize)) {
@@ -681,99 +690,130 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
   out.parent_mass = rq.density * parent_mp.volume;
   out.parent_size = Lsize;
 
-  // ---- targets ----
-  const double d = st.d_min / Lsize;
+  // ---- plan: fragment volumes and sizes sampled from the target ----
   const double Pf = rq.target.passing(st.d_min);
   const int nf = Pf > 1e-3 ? st.fines_cells : 0;  // below 0.001 % the fines mass is not realised as cells
   const double vf = nf ? Pf / 100.0 * u.volume / nf : 0.0;
   const int max_fragments = std::max(1, st.max_cells - nf);
-  const std::vector<double> sieves = psd_sieves(Lsize, st.d_min);
-  // Objective: the max weighted error (points) over the evaluation series and L/10 (t10), unit
-  // sizes. t10 weighs 4: its accuracy goal (0.5 points) is a quarter of the sieves' (2 points).
-  std::vector<double> sieve_unit, target_at, weight;
-  for (double s : sieves) {
-    sieve_unit.push_back(s / Lsize);
-    target_at.push_back(rq.target.passing(s));
-    weight.push_back(1.0);
-  }
-  if (0.1 * Lsize > st.d_min) {
-    sieve_unit.push_back(0.1);
-    target_at.push_back(rq.target.passing(0.1 * Lsize));
-    weight.push_back(4.0);
-  }
-
   Rng rng(rq.seed);
-  Tessellator tess(u);
-  const Classes cls = make_classes(rq.target, Lsize, std::vector<double>(sieve_unit.begin(), sieve_unit.begin() + sieves.size()));
-  const double k0 = 0.4;  // initial volume / sieve size^3 of a cell (measured afterwards)
-  std::vector<double> k_cls(cls.mass.size(), k0);
-  Layout best_layout;
-  Tessellation best_t;
-  double best_err = 1e300;
-  Layout L;
-  std::vector<int> frag_cls;
-  for (int pass = 0; pass < st.shape_passes; ++pass) {
-    {
-      // Pass 0: assumed shape factor; later passes: fresh layouts with the measured shape factors.
-      const Targets tg = class_targets(cls, u.volume, k_cls, max_fragments, rng);
-      L = make_layout(u, tg, nf, vf, impact, st.impact_refinement, rng);
-      frag_cls = tg.cls;
-    }
-    // Targets sum exactly to the parent's (unit) volume.
-    const double sum = std::accumulate(L.target.begin(), L.target.end(), 0.0);
-    for (double& v : L.target) v *= u.volume / sum;
-    check_seeds(u, L.seeds);
-    if (static_cast<int>(L.seeds.size()) > st.max_cells) throw InputError("fragmenter: more cells than max_cells");
+  const std::vector<PlannedFragment> plan = plan_fragments(rq.target, Lsize, u.volume, st.d_min, kf, max_fragments, rng);
+  const int nF = static_cast<int>(plan.size());
+  // Two levels when there are many fragments: the `coarse_cells` largest and one "rest" cell at
+  // the impact are fitted first (few cells: cheap passes); the rest cell is then cut into the
+  // finer fragments and the fines cells.
+  const int K = (st.coarse_cells > 0 && nF > st.coarse_cells + st.coarse_cells / 2) ? st.coarse_cells : 0;
+  const FitOptions coarse_fit{st.coarse_newton_iterations, st.volume_tolerance, st.volume_abs_tolerance * u.volume,
+                              st.step_face_limit, st.own_cell_margin};
+  const FitOptions fine_fit{st.fine_newton_iterations, st.volume_tolerance, st.volume_abs_tolerance * u.volume,
+                            st.step_face_limit, st.own_cell_margin};
 
-    Tessellation t = fit_weights(u, tess, L, st, out.stats.tessellations, true);
-    std::vector<double> sizes;
-    double err = unit_psd_error(t, L, sieve_unit, target_at, weight, d, sizes);
-    const std::vector<double> sizes0 = sizes;
-    const Tessellation t0 = t;
-    const Layout L0 = L;
-    for (int round = 0;; ++round) {
-      if (err < best_err) {
-        best_err = err;
-        best_layout = L;
-        best_t = t;
-      }
-      if (best_err <= st.target_error || round >= st.correction_rounds) break;
-      correct_volumes(t, L, sizes, frag_cls, cls, sieve_unit, target_at, weight, u.volume);
-      t = fit_weights(u, tess, L, st, out.stats.tessellations, true, &t);
-      err = unit_psd_error(t, L, sieve_unit, target_at, weight, d, sizes);
+  struct OutCell {
+    const CellData* cell;
+    Vec3 seed;
+    double target;
+    bool fines_cell;
+    double planned_size;  // unit
+  };
+  std::vector<OutCell> cells;
+  long long computed = 0;
+  int empty = 0;
+
+  Region region = u.region;
+  Vec3 region_inside = Vec3::Zero();
+  Tessellation T0;
+  Layout L0;
+  std::unique_ptr<Region> rest_region;
+  if (K > 0) {
+    double rest = u.volume;
+    std::vector<double> coarse;
+    for (int j = 0; j < K; ++j) {
+      coarse.push_back(plan[j].volume);
+      rest -= plan[j].volume;
     }
-    if (best_err <= st.target_error) break;
-    if (pass == 0) {
-      // Measured shape factor per class (median), or the overall median for a class without cells.
-      std::vector<std::vector<double>> per(cls.mass.size());
-      std::vector<double> all;
-      for (int i = 0; i < L0.n_fragments; ++i) {
-        if (!(t0.cells[i].volume > 0) || !(sizes0[i] > 0)) continue;
-        const double k = t0.cells[i].volume / (sizes0[i] * sizes0[i] * sizes0[i]);
-        per[frag_cls[i]].push_back(k);
-        all.push_back(k);
-      }
-      auto median = [](std::vector<double> v) {
-        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-        return v[v.size() / 2];
-      };
-      const double kall = all.empty() ? k0 : median(all);
-      for (size_t k = 0; k < per.size(); ++k) k_cls[k] = per[k].empty() ? kall : median(per[k]);
+    const double rho_rest = equivalent_radius(rest);
+    const Vec3 rest_seed = point_near(region, impact, Vec3::Zero(), 0.7 * rho_rest, 1e-3);
+    L0 = make_layout(region, Vec3::Zero(), coarse, rest, impact, st.impact_refinement, rng, {{rest_seed, rho_rest}});
+    // The largest fragment, when planned near the parent's size, is a slab across the parent's
+    // shortest axis on the side away from the impact: only a cut across the thinnest direction
+    // leaves a piece as wide as the parent in its two larger extents (sieve size ~ L).
+    if (st.slab_size < 1 && plan[0].size >= st.slab_size) {
+      const PrincipalFrame f = principal_frame(mass_properties(u.poly).inertia_per_density);
+      Vec3 a = f.axes.col(2);
+      if (a.dot(impact) > 0) a = -a;
+      const Vec3 far = surface_point(u, a);
+      Vec3 x = st.slab_depth * far;
+      if (inside(region, x, 1e-3) && (x - rest_seed).norm() > 1e-3) L0.seeds[0] = x;
     }
+    L0.seeds.push_back(rest_seed);
+    L0.w.push_back(rho_rest * rho_rest);
+    L0.target.push_back(rest);
+    check_seeds(region, L0.seeds);
+    Tessellator tess0(region);
+    T0 = fit_weights(tess0, L0, coarse_fit, out.stats.tessellations);
+    // Size correction of the coarse cells (cheap: few cells): a cell whose sieve size came out
+    // off its planned size gets the volume that, at its present shape, has the planned size;
+    // the coarse cells together keep their volume, the rest cell keeps its own.
+    for (int round = 0; round < st.coarse_size_rounds && T0.empty == 0; ++round) {
+      double before = 0.0, after = 0.0;
+      std::vector<double> want(K);
+      for (int j = 0; j < K; ++j) {
+        const double sz = sieve_size(T0.cells[j].poly);
+        want[j] = T0.cells[j].volume * std::pow(plan[j].size / sz, 3.0);
+        before += T0.cells[j].volume;
+        after += want[j];
+      }
+      for (int j = 0; j < K; ++j) L0.target[j] = want[j] * before / after;
+      L0.target[K] = u.volume - before;
+      T0 = fit_weights(tess0, L0, coarse_fit, out.stats.tessellations, /*warm=*/true);
+    }
+    computed += tess0.cells_computed();
+    if (T0.cells[K].volume > 0) {
+      for (int j = 0; j < K; ++j) {
+        if (T0.cells[j].volume > 0) cells.push_back({&T0.cells[j], L0.seeds[j], plan[j].volume, false, plan[j].size});
+        else ++empty;
+      }
+      rest_region = std::make_unique<Region>(region_of_cell(T0.cells[K].poly, region_inside));
+    }
+  }
+  const int first_fine = rest_region ? K : 0;
+  if (rest_region) region = *rest_region;
+  std::vector<double> fine;
+  for (int j = first_fine; j < nF; ++j) fine.push_back(plan[j].volume);
+  for (int i = 0; i < nf; ++i) fine.push_back(vf);
+  {
+    const double sum = std::accumulate(fine.begin(), fine.end(), 0.0);
+    for (double& v : fine) v *= region.volume / sum;  // the targets fill the region exactly
+  }
+  Layout L1 = make_layout(region, region_inside, fine, 0.0, impact, st.impact_refinement, rng);
+  check_seeds(region, L1.seeds);
+  if (static_cast<int>(cells.size() + L1.seeds.size()) > st.max_cells) throw InputError("fragmenter: more cells than max_cells");
+  Tessellator tess1(region);
+  // A fine level that carries much of the mass (high t10) is fitted like the coarse one: its
+  // volume errors no longer average out in the sieve analysis.
+  const bool heavy = region.volume > st.fine_fit_mass * u.volume;
+  const Tessellation T1 = fit_weights(tess1, L1, heavy ? coarse_fit : fine_fit, out.stats.tessellations);
+  computed += tess1.cells_computed();
+  const int n_fine_fragments = nF - first_fine;
+  for (size_t i = 0; i < L1.seeds.size(); ++i) {
+    if (!(T1.cells[i].volume > 0)) {
+      ++empty;
+      continue;
+    }
+    const bool fc = static_cast<int>(i) >= n_fine_fragments;
+    cells.push_back({&T1.cells[i], L1.seeds[i], L1.target[i], fc, fc ? 0.0 : plan[first_fine + i].size});
   }
 
   // ---- results in SI ----
-  const Layout& B = best_layout;
-  const Tessellation& T = best_t;
-  out.stats.cells = static_cast<int>(B.seeds.size());
-  out.stats.empty_cells = T.empty;
-  for (const Vec3& s : B.seeds) out.seeds.push_back(u.centre + u.scale * s);
+  out.stats.cells = static_cast<int>(cells.size()) + empty;
+  out.stats.empty_cells = empty;
+  out.stats.levels = rest_region ? 2 : 1;
+  out.stats.tessellation_equivalents = static_cast<double>(computed) / std::max(1, out.stats.cells);
   double frag_volume = 0.0, fines_cells_volume = 0.0;
-  for (int i = 0; i < static_cast<int>(B.seeds.size()); ++i) {
-    const CellData& cd = T.cells[i];
-    if (!(cd.volume > 0)) continue;
-    if (i < B.n_fragments) {
-      out.stats.max_volume_error = std::max(out.stats.max_volume_error, std::abs(cd.volume - B.target[i]) / B.target[i]);
+  for (const OutCell& oc : cells) {
+    out.seeds.push_back(u.centre + u.scale * oc.seed);
+    const CellData& cd = *oc.cell;
+    if (!oc.fines_cell) {
+      out.stats.max_volume_error = std::max(out.stats.max_volume_error, std::abs(cd.volume - oc.target) / oc.target);
     }
     ConvexPolyhedron cell = cd.poly;
     for (Vec3& v : cell.vertices) v = u.centre + u.scale * v;
@@ -783,8 +823,11 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
     }
     const MassProperties m = mp.volume < 0 ? mass_properties(cell) : mp;
     if (!(m.volume > 0)) continue;  // a numerically empty cell: its round-off goes to the fines
-    if (i >= B.n_fragments) continue;  // the lumped fines region: its volume is in parent - fragments
-    const double size = sieve_size(cell);
+    if (oc.fines_cell) continue;    // the lumped fines region: its volume is in parent - fragments
+    // A piece of the parent passes every aperture the parent passes (in the parent's own
+    // orientation), so its size is at most the parent's; the box-based sieve size of a slab can
+    // exceed it by a few % (the smallest box of the slab is oriented differently).
+    const double size = std::min(sieve_size(cell), Lsize);
     if (size < st.d_min) {
       out.fines.sizes.push_back(size);
       out.fines.masses.push_back(rq.density * m.volume);
@@ -798,6 +841,7 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
     fr.centroid = m.centroid;
     fr.inertia = rq.density * m.inertia_per_density;
     fr.sieve_size = size;
+    fr.planned_size = oc.planned_size * u.scale;
     frag_volume += m.volume;
     out.fragments.push_back(std::move(fr));
   }
@@ -809,13 +853,108 @@ FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st)
   out.fines.lumped_cells = nf;
   if (nf > 0 && lumped > 0) {
     out.fines.lumped_mass = rq.density * lumped;
-    const int K = st.fines_classes;
-    for (int k = 0; k < K; ++k) {
-      out.fines.sizes.push_back(rq.target.size_at(Pf * (k + 0.5) / K));
-      out.fines.masses.push_back(out.fines.lumped_mass / K);
+    const int K2 = st.fines_classes;
+    for (int k = 0; k < K2; ++k) {
+      out.fines.sizes.push_back(rq.target.size_at(Pf * (k + 0.5) / K2));
+      out.fines.masses.push_back(out.fines.lumped_mass / K2);
     }
   }
   return out;
+}
+
+// The reference distribution of the calibration, in relative sizes: a drop-test progeny at
+// t10 = 3 % (the Tavares model for copper ore at P0 = 50 %, Table 1), mass % passing s / L.
+SizeDistribution reference_target(double L) {
+  const std::vector<double> rel = {1.0 / 75, 1.0 / 50, 1.0 / 25, 0.1, 0.25, 0.5, 1.0 / 1.5, 1.0 / 1.2, 1.0};
+  const std::vector<double> pass = {0.82, 0.99, 1.57, 3.06, 7.25, 21.8, 31.8, 59.9, 100.0};
+  std::vector<double> x;
+  for (double r : rel) x.push_back(r * L);
+  return SizeDistribution(x, pass);
+}
+
+std::string shape_key(const ConvexPolyhedron& parent, const FragmenterSettings& st) {
+  FragmenterSettings s = st;
+  const UnitParent u = normalise(parent);
+  s.d_min = st.d_min / u.scale;  // only d_min / L matters
+  std::string key;
+  auto put = [&key](const void* p, size_t n) { key.append(static_cast<const char*>(p), n); };
+  for (const Vec3& v : u.poly.vertices) put(v.data(), 3 * sizeof(double));
+  for (const auto& f : u.poly.faces) {
+    const int m = static_cast<int>(f.size());
+    put(&m, sizeof m);
+    put(f.data(), f.size() * sizeof(int));
+  }
+  const double fields[] = {s.d_min, s.impact_refinement, s.shape_factor, s.volume_tolerance, s.volume_abs_tolerance,
+                           s.step_face_limit, s.own_cell_margin, s.slab_size, s.slab_depth};
+  const int ints[] = {s.max_cells, s.coarse_cells, s.coarse_newton_iterations, s.coarse_size_rounds,
+                      s.fine_newton_iterations, s.fines_cells, s.fines_classes, s.calibration_seeds, s.calibration_rounds};
+  put(fields, sizeof fields);
+  put(ints, sizeof ints);
+  return key;
+}
+
+std::shared_ptr<const ShapeFactors> calibrate(const ConvexPolyhedron& parent, const FragmenterSettings& st) {
+  FragmenterSettings s = st;
+  s.learn_shape = false;
+  const double L = sieve_size(parent);
+  const SizeDistribution ref = reference_target(L);
+  auto table = std::make_shared<ShapeFactors>();
+  const int bins = std::max(1, static_cast<int>(std::ceil(-std::log2(st.d_min / L) / table->step)) + 1);
+  table->k.assign(bins, st.shape_factor);
+  for (int round = 0; round < st.calibration_rounds; ++round) {
+    std::vector<double> sum(bins, 0.0), wsum(bins, 0.0);
+    for (int seed = 1; seed <= st.calibration_seeds; ++seed) {
+      FragmentRequest rq{parent, 1.0, ref, std::nullopt, static_cast<std::uint64_t>(seed)};
+      const FragmentResult r = fragment_with(rq, s, *table);
+      for (const Fragment& f : r.fragments) {
+        if (!(f.planned_size > 0) || f.sieve_size >= L) continue;  // sizes clamped at L say nothing
+        const double b = -std::log2(f.planned_size / L) / table->step;
+        const int i = std::clamp(static_cast<int>(std::lround(b)), 0, bins - 1);
+        sum[i] += f.volume * std::log(f.sieve_size / f.planned_size);
+        wsum[i] += f.volume;
+      }
+    }
+    // A cell that came out larger than planned (log ratio > 0) had more volume than a cell of
+    // the planned size needs: the factor drops by exp(-3 ratio). Bins without cells keep theirs.
+    for (int i = 0; i < bins; ++i) {
+      if (wsum[i] > 0) table->k[i] *= std::exp(-3.0 * sum[i] / wsum[i]);
+    }
+  }
+  return table;
+}
+
+}  // namespace
+
+std::shared_ptr<const ShapeFactors> learned_shape_factors(const ConvexPolyhedron& parent, const FragmenterSettings& st) {
+  static std::mutex mu;
+  static std::map<std::string, std::shared_future<std::shared_ptr<const ShapeFactors>>> cache;
+  const std::string key = shape_key(parent, st);
+  std::promise<std::shared_ptr<const ShapeFactors>> mine;
+  std::shared_future<std::shared_ptr<const ShapeFactors>> fut;
+  bool compute = false;
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    auto it = cache.find(key);
+    if (it == cache.end()) {
+      fut = mine.get_future().share();
+      cache.emplace(key, fut);
+      compute = true;
+    } else {
+      fut = it->second;
+    }
+  }
+  if (compute) {
+    try {
+      mine.set_value(calibrate(parent, st));
+    } catch (...) {
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        cache.erase(key);
+      }
+      mine.set_exception(std::current_exception());
+    }
+  }
+  return fut.get();
 }
 
 std::vector<ConvexPolyhedron> voronoi_cells(const ConvexPolyhedron& parent, const std::vector<Vec3>& seeds) {
@@ -823,8 +962,8 @@ std::vector<ConvexPolyhedron> voronoi_cells(const ConvexPolyhedron& parent, cons
   std::vector<Vec3> s;
   s.reserve(seeds.size());
   for (const Vec3& x : seeds) s.push_back((x - u.centre) / u.scale);
-  check_seeds(u, s);
-  Tessellator tess(u);
+  check_seeds(u.region, s);
+  Tessellator tess(u.region);
   const Tessellation t = tess.run(s, nullptr, true);
   std::vector<ConvexPolyhedron> out(seeds.size());
   for (size_t i = 0; i < seeds.size(); ++i) {
@@ -838,10 +977,27 @@ std::vector<ConvexPolyhedron> voronoi_cells(const ConvexPolyhedron& parent, cons
   return out;
 }
 
-PsdComparison compare_psd(const FragmentResult& r, const SizeDistribution& target, double d_min) {
+std::vector<double> fine_sieves(double L, double d_min) {
+  std::vector<double> s;
+  for (int k = 0;; ++k) {
+    const double x = L * std::pow(2.0, -k / 8.0);
+    if (x < d_min * (1 + 1e-9)) break;
+    s.push_back(x);
+  }
+  for (double n : {1.2, 1.5, 2.0, 4.0, 10.0}) {
+    if (L / n > d_min) s.push_back(L / n);
+  }
+  s.push_back(d_min);
+  std::sort(s.begin(), s.end(), std::greater<double>());
+  s.erase(std::unique(s.begin(), s.end(), [](double a, double b) { return std::abs(a - b) <= 1e-12 * a; }), s.end());
+  return s;
+}
+
+PsdComparison compare_psd(const FragmentResult& r, const SizeDistribution& target, double d_min,
+                          const std::vector<double>& sieves) {
   PsdComparison c;
   const double L = r.parent_size;
-  c.sieves = psd_sieves(L, d_min);
+  c.sieves = sieves;
   std::vector<double> sz, ms, fsz, fms;
   for (const Fragment& f : r.fragments) {
     sz.push_back(f.sieve_size);
@@ -857,13 +1013,17 @@ PsdComparison compare_psd(const FragmentResult& r, const SizeDistribution& targe
   for (size_t k = 0; k < c.sieves.size(); ++k) {
     const double p = target.passing(c.sieves[k]);
     c.target.push_back(p);
-    c.resolved_target.push_back(100.0 * std::max(0.0, p - Pd) / (100.0 - Pd));
+    c.resolved_target.push_back(c.sieves[k] < d_min ? 0.0 : 100.0 * std::max(0.0, p - Pd) / (100.0 - Pd));
     c.max_error = std::max(c.max_error, std::abs(c.passing[k] - p));
     c.max_resolved_error = std::max(c.max_resolved_error, std::abs(c.resolved_passing[k] - c.resolved_target[k]));
   }
   c.t10_target = target.passing(0.1 * L);
   c.t10 = passing_of({0.1 * L}, sz, ms)[0];
   return c;
+}
+
+PsdComparison compare_psd(const FragmentResult& r, const SizeDistribution& target, double d_min) {
+  return compare_psd(r, target, d_min, psd_sieves(r.parent_size, d_min));
 }
 
 }  // namespace breaksim::fragmenter

@@ -4,7 +4,9 @@
 /// Collision-hull simplification (a vertex cap) is done by the simulation (sim::simplify_hull),
 /// which owns the hull algorithm; the fragments here are the exact cells.
 #include <cstdint>
+#include <memory>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -21,28 +23,48 @@ struct FragmenterSettings {
   double impact_refinement = 1.0;
   /// Maximum number of cells one parent is cut into (bounds the cost) (dimensionless).
   int max_cells = 4000;
-  /// Relative tolerance on each cell's volume in the weight fit (dimensionless); cells smaller
-  /// than `volume_abs_tolerance` of the parent are judged on that absolute tolerance instead.
-  double volume_tolerance = 5e-2;
+  /// Volume of a cell over its sieve size cubed, used to turn a planned fragment size into a
+  /// planned volume (dimensionless, in (0.01, 10)). Measured on this project's cells: see README.
+  double shape_factor = 0.4;
+  /// Fragments fitted in the first level: the largest `coarse_cells` planned fragments and one
+  /// "rest" cell at the impact point are fitted first (few cells, cheap passes); the rest cell is
+  /// then cut into the finer fragments and the fines cells. 0 = one level (dimensionless, >= 0).
+  int coarse_cells = 12;
+  /// Newton iterations of the first (coarse) level's weight fit (dimensionless, [0, 100]).
+  int coarse_newton_iterations = 12;
+  /// Rounds of size correction of the coarse level: each coarse cell gets the volume that gives
+  /// its planned sieve size at its present shape, then the level is refitted (dimensionless, [0, 10]).
+  int coarse_size_rounds = 0;
+  /// Learn the shape factor per relative size for this parent shape (cached, see ShapeFactors):
+  /// worth it when many parents share one shape (the particles of a drop test); otherwise the
+  /// constant `shape_factor` is used (dimensionless switch).
+  bool learn_shape = false;
+  /// Parents cut per calibration round when a shape is learned (dimensionless, [1, 1000]).
+  int calibration_seeds = 24;
+  /// Calibration rounds when a shape is learned (dimensionless, [1, 10]).
+  int calibration_rounds = 2;
+  /// A largest planned fragment at least this size (unit: parent size L) is seeded as a slab across
+  /// the parent's shortest principal axis, away from the impact (dimensionless; >= 1 = off).
+  double slab_size = 0.9;
+  /// Where that seed sits along the axis, as a fraction of the distance from the centroid to the
+  /// surface (dimensionless, (0, 1)).
+  double slab_depth = 0.6;
+  /// Newton iterations of the last (fine) level's weight fit: 1 = one correction pass after the
+  /// first tessellation (dimensionless, [0, 100]).
+  int fine_newton_iterations = 1;
+  /// A fine level holding more than this fraction of the parent's volume is fitted with
+  /// `coarse_newton_iterations` instead (dimensionless, [0, 1]).
+  double fine_fit_mass = 0.3;
+  /// Relative tolerance on each cell's volume in the weight fit (dimensionless, (0, 1)); cells
+  /// smaller than `volume_abs_tolerance` of the parent are judged on that absolute tolerance.
+  double volume_tolerance = 1e-2;
   /// Absolute volume tolerance of the fit, as a fraction of the parent volume (dimensionless).
   double volume_abs_tolerance = 1e-5;
-  /// Newton iterations per weight fit (dimensionless, >= 0).
-  int max_newton_iterations = 12;
   /// A Newton step is shortened beforehand so that no face between two cells moves into a cell
   /// by more than this multiple of the cell's equivalent radius (the face shift is
   /// (dw_j - dw_i) / (2 d_ij)) (dimensionless, >= 0; 0 = off: steps are only halved after a pass
   /// shows them bad).
   double step_face_limit = 2.0;
-  /// Layouts tried (dimensionless, >= 1): the first with an assumed volume / size^3 of a cell,
-  /// the others with the one measured per size class on the first; the best sieve match is kept.
-  int shape_passes = 4;
-  /// Rounds of size-class correction per layout: target volumes are moved so that cells land
-  /// inside their size classes, then the weights are refitted (dimensionless, >= 0).
-  int correction_rounds = 3;
-  /// The search stops as soon as the objective, max over the sieves of |passing - target| with
-  /// the error at L/10 (t10) counted 4 times, is at most this (unit: mass % points); 0 = always
-  /// run every layout and round.
-  double target_error = 1.5;
   /// Initial weights are lowered until every seed lies inside its own power cell with this
   /// margin: w_j - w_i <= own_cell_margin * |s_i - s_j|^2 for every pair, so that no cell of the
   /// first pass is empty (dimensionless, in [0, 1); 0 = off: an emptying guess is shrunk instead).
@@ -62,6 +84,7 @@ struct Fragment {
   Vec3 centroid = Vec3::Zero();   ///< (unit: m)
   Mat3 inertia = Mat3::Zero();    ///< about the centroid, from exact polyhedral integrals (unit: kg m^2)
   double sieve_size = 0.0;        ///< core::sieve_size of the cell (unit: m)
+  double planned_size = 0.0;      ///< the size the plan gave this cell (unit: m)
 };
 
 /// Mass that left as fines (cells below d_min): kept, never lost.
@@ -84,7 +107,11 @@ struct Fines {
 struct FragmentStats {
   int cells = 0;                   ///< cells in the final tessellation, fines cells included
   int empty_cells = 0;             ///< cells of the final tessellation that came out empty
-  int tessellations = 0;           ///< Voro++ tessellations computed (fit iterations included)
+  int tessellations = 0;           ///< Voro++ passes over any level (fit iterations included)
+  int levels = 1;                  ///< 1, or 2 when a coarse level was fitted first
+  /// Cells computed by Voro++ over every pass of every level, divided by the final cell count:
+  /// the cost in plain tessellations of the same cells (dimensionless)
+  double tessellation_equivalents = 0.0;
   double max_volume_error = 0.0;   ///< max |V - V_target| / V_target over fragment cells (dimensionless)
 };
 
@@ -107,6 +134,38 @@ struct FragmentRequest {
   std::optional<Vec3> impact_point;  ///< contact point in the parent's frame (unit: m), if any
   std::uint64_t seed = 0;            ///< the only source of randomness
 };
+
+/// Volume / sieve size^3 of a planned cell as a function of its relative size s / L: a table over
+/// log2(s / L) from 0 downward in steps of `step` (linear interpolation, constant beyond the ends).
+struct ShapeFactors {
+  double step = 0.25;          ///< bin width in log2(s / L) (dimensionless)
+  std::vector<double> k;       ///< shape factor at log2(s / L) = -i step (dimensionless)
+  /// The factor at unit size s (s / L).
+  double at(double s) const;
+};
+
+/// The learned shape factors of a parent shape (the same key gives the same table, whatever the
+/// order of calls and threads): cut `calibration_seeds` parents of the reference distribution,
+/// compare each fragment's sieve size with its planned size per size bin, correct the table by
+/// the mean log ratio, `calibration_rounds` times. Cached in memory by the parent's unit-size
+/// vertices and faces, d_min / L and every setting that changes the cells; thread-safe.
+std::shared_ptr<const ShapeFactors> learned_shape_factors(const ConvexPolyhedron& parent, const FragmenterSettings& settings);
+
+/// One planned fragment, in the coordinates of the parent scaled to unit sieve size.
+struct PlannedFragment {
+  double volume = 0.0;  ///< (unit: L^3)
+  double size = 0.0;    ///< planned sieve size (unit: L)
+};
+
+/// The plan of a fragmentation: the mass axis of `target` from the coarse end down to d_min is
+/// cut into consecutive pieces; a piece starting at retained fraction q has its size s sampled at
+/// a uniform fraction of its own extent, s = x(q + theta Delta), and the volume of a cell of
+/// that size, Delta V0 = shape_factor s^3 (Delta solved by bisection). Sizes therefore follow the
+/// target at every sieve, not only on a chosen series. `L` (m) the parent size, `V0` the
+/// parent's volume at unit size, `d_min` (m); at most `max_fragments` pieces (the last takes
+/// what is left). The pieces' volumes sum to V0 (1 - P(d_min)/100).
+std::vector<PlannedFragment> plan_fragments(const SizeDistribution& target, double L, double V0, double d_min,
+                                            const ShapeFactors& shape_factor, int max_fragments, std::mt19937_64& rng);
 
 /// Cuts the parent. Throws InputError on invalid input (non-convex or degenerate parent,
 /// d_min >= parent size, bad density) before Voro++ is reached. Deterministic for a seed.
@@ -131,6 +190,14 @@ struct PsdComparison {
   double t10_target = 0.0;               ///< target passing at L/10 (mass %)
   double t10 = 0.0;                      ///< fragments + fines passing at L/10 (mass %)
 };
+
+/// The fine evaluation grid: sizes L 2^(-k/8) from L down to d_min (m), plus the model's
+/// anchors L/1.2, L/1.5, L/2, L/4, L/10 and d_min itself, descending, without duplicates.
+std::vector<double> fine_sieves(double L, double d_min);
+
+/// Sieve analysis on given sieves (m, descending); `max_error` is over those sieves.
+PsdComparison compare_psd(const FragmentResult& result, const SizeDistribution& target, double d_min,
+                          const std::vector<double>& sieves);
 
 /// Sieve analysis of `result` against `target` (sizes by core::sieve_size, fines entries at
 /// their recorded sizes). L = result.parent_size, `d_min` in m.
