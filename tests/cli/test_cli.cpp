@@ -158,7 +158,7 @@ TEST(CliFragment, StudyPrintsOneRowPerCase) {
   ASSERT_EQ(r.code, 0);
   const auto l = lines(r.out);
   ASSERT_EQ(l.size(), 3u);
-  EXPECT_EQ(l[0].substr(0, 40), "material,P,energy_J_per_kg,t10_target,me");
+  EXPECT_EQ(l[0].substr(0, 60), "material,P,energy_J_per_kg,t10_target,seeds,max_mean_error_p");
   EXPECT_EQ(run("fragment-study --seeds 0").code, 2);
 }
 

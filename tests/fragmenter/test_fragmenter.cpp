@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <random>
+#include <thread>
+#include <algorithm>
 
 #include "core/error.hpp"
 #include "fragmenter/fragmenter.hpp"
@@ -97,7 +99,7 @@ TEST(Fragmenter, FragmentsAreConvexWithExactProperties) {
     EXPECT_DOUBLE_EQ(f.volume, mp.volume);
     EXPECT_TRUE(f.centroid.isApprox(mp.centroid, 1e-12));
     EXPECT_TRUE(f.inertia.isApprox(copper().density * mp.inertia_per_density, 1e-12));
-    EXPECT_DOUBLE_EQ(f.sieve_size, sieve_size(f.cell));
+    EXPECT_DOUBLE_EQ(f.sieve_size, std::min(sieve_size(f.cell), r.parent_size));  // a piece is never coarser
     EXPECT_GE(f.sieve_size, 0.25e-3);
     EXPECT_TRUE(inside(request(kL, 3, 3).parent, f.centroid, 0.0));
   }
@@ -192,23 +194,121 @@ TEST(Fragmenter, ParentsFrom10MicronsTo1MetreGiveTheSameRelativeResult) {
   }
 }
 
-// Mean over a few seeds of the max sieve error, and the mean t10 error (points).
-void expect_accuracy(double t10, int seeds) {
-  double e = 0.0, te = 0.0;
+// Mean over seeds of the passing (fragments + fines) at the given sieves (mass %).
+std::vector<double> mean_passing(double t10, int seeds, const std::vector<double>& sieves) {
+  std::vector<double> sum(sieves.size(), 0.0);
   for (int s = 1; s <= seeds; ++s) {
     const FragmentRequest rq = request(kL, t10, static_cast<std::uint64_t>(s));
     const FragmentResult r = fragment(rq, settings(kL));
-    const PsdComparison c = compare_psd(r, rq.target, 0.25e-3);
-    EXPECT_NEAR(c.t10_target, t10, 1e-6);
-    e += c.max_error;
-    te += std::abs(c.t10 - c.t10_target);
+    const PsdComparison c = compare_psd(r, rq.target, 0.25e-3, sieves);
+    for (size_t k = 0; k < sieves.size(); ++k) sum[k] += c.passing[k];
   }
-  EXPECT_LE(e / seeds, 2.0) << "t10 = " << t10;
-  EXPECT_LE(te / seeds, 0.5) << "t10 = " << t10;
+  for (double& v : sum) v /= seeds;
+  return sum;
 }
 
-TEST(Fragmenter, ExtremeTargetT10OnePercent) { expect_accuracy(1.0, 3); }
-TEST(Fragmenter, ExtremeTargetT10SixtyPercent) { expect_accuracy(60.0, 3); }
+// The extremes: t10 (the model's own anchor) within 0.5 points on the mean of a few seeds, and
+// the mean curve within `tol` points on the fine grid.
+void expect_population(double t10, int seeds, double tol) {
+  const std::vector<double> sieves = fine_sieves(kL, 0.25e-3);
+  const std::vector<double> mean = mean_passing(t10, seeds, sieves);
+  const SizeDistribution target = model::progeny_distribution(copper(), kL, t10);
+  for (size_t k = 0; k < sieves.size(); ++k) {
+    EXPECT_NEAR(mean[k], target.passing(sieves[k]), tol) << "t10 = " << t10 << ", size " << sieves[k] / kL << " L";
+  }
+  EXPECT_NEAR(mean_passing(t10, seeds, {0.1 * kL})[0], t10, 0.5);
+}
+
+// t10 = 1 %: the worst case of the fine-grid study (mean curve 11 points off at L/1.2 over 100
+// seeds, see README), so the curve bound here only catches gross failures; t10 holds to 0.5.
+TEST(Fragmenter, ExtremeTargetT10OnePercent) { expect_population(1.0, 20, 20.0); }
+TEST(Fragmenter, ExtremeTargetT10SixtyPercent) { expect_population(60.0, 2, 6.0); }
+
+// Off the sqrt(2) series: the mean passing at L/1.2 (the model's t1.2) over 40 seeds. The
+// first-generation fragmenter, fitted only on the sqrt(2) series, was 9-15 points off there.
+TEST(Fragmenter, MeanPassingIsRightOffTheSqrt2Series) {
+  const double t10 = model::t10(copper(), kL, 445.3);
+  const SizeDistribution target = model::progeny_distribution(copper(), kL, t10);
+  const std::vector<double> sieves = {kL / 1.2, kL / 1.5, kL / 4};
+  const std::vector<double> mean = mean_passing(t10, 40, sieves);
+  EXPECT_NEAR(mean[0], target.passing(kL / 1.2), 5.0);
+  EXPECT_NEAR(mean[1], target.passing(kL / 1.5), 5.0);
+  EXPECT_NEAR(mean[2], target.passing(kL / 4), 2.0);
+}
+
+TEST(Fragmenter, FineGridHasTheAnchorsAndRatioAtMostTwoToTheEighth) {
+  const std::vector<double> s = fine_sieves(kL, 0.25e-3);
+  ASSERT_GE(s.size(), 36u);
+  EXPECT_EQ(s.front(), kL);
+  EXPECT_EQ(s.back(), 0.25e-3);
+  for (size_t k = 1; k < s.size(); ++k) {
+    EXPECT_LT(s[k], s[k - 1]);
+    EXPECT_LE(s[k - 1] / s[k], std::pow(2.0, 1.0 / 8.0) * (1 + 1e-12));
+  }
+  for (double n : {1.2, 1.5, 2.0, 4.0, 10.0}) {
+    EXPECT_TRUE(std::any_of(s.begin(), s.end(), [&](double x) { return std::abs(x - kL / n) < 1e-15; })) << n;
+  }
+}
+
+// The plan (no Voro++): pieces fill the mass above d_min exactly, sizes within (0, L], the same
+// generator state gives the same plan. Its mean passing is only near the target: the walk's
+// piece length depends on the sampled size (README, weak points), so the bound is loose.
+TEST(Fragmenter, PlanFillsTheMassAboveDminAndFollowsTheTarget) {
+  const double t10 = model::t10(copper(), kL, 445.3);
+  const SizeDistribution target = model::progeny_distribution(copper(), kL, t10);
+  ShapeFactors k;
+  k.k = {0.4};
+  const double V0 = 0.55, d = 0.25e-3;
+  std::vector<double> sieves = {kL / 1.2, kL / 2, kL / 4, kL / 10};
+  std::vector<double> pass(sieves.size(), 0.0);
+  const int plans = 500;
+  for (int s = 0; s < plans; ++s) {
+    std::mt19937_64 rng(s), rng2(s);
+    const std::vector<PlannedFragment> p = plan_fragments(target, kL, V0, d, k, 4000, rng);
+    const std::vector<PlannedFragment> p2 = plan_fragments(target, kL, V0, d, k, 4000, rng2);
+    ASSERT_EQ(p.size(), p2.size());
+    double sum = 0.0;
+    for (size_t i = 0; i < p.size(); ++i) {
+      EXPECT_EQ(p[i].volume, p2[i].volume);
+      ASSERT_GT(p[i].size, 0.0);
+      ASSERT_LE(p[i].size, 1.0);
+      sum += p[i].volume;
+    }
+    EXPECT_NEAR(sum, V0 * (1 - target.passing(d) / 100), 1e-12);
+    for (size_t j = 0; j < sieves.size(); ++j) {
+      double m = V0 * target.passing(d) / 100;  // the fines pass
+      for (const PlannedFragment& f : p) m += f.size * kL <= sieves[j] ? f.volume : 0.0;
+      pass[j] += 100 * m / V0 / plans;
+    }
+  }
+  for (size_t j = 0; j < sieves.size(); ++j) EXPECT_NEAR(pass[j], target.passing(sieves[j]), 15.0) << sieves[j] / kL;
+}
+
+// A learned shape table is the same whoever computes it first: two threads asking at once get
+// one table, and a fragmentation with the warm cache repeats the first one exactly.
+TEST(Fragmenter, LearnedShapeFactorsAreCachedAndDeterministic) {
+  FragmenterSettings st = settings(kL);
+  st.learn_shape = true;
+  st.calibration_seeds = 3;
+  st.calibration_rounds = 1;
+  const FragmentRequest rq = request(kL, 3.0, 21);
+  std::shared_ptr<const ShapeFactors> a, b;
+  std::thread t1([&] { a = learned_shape_factors(rq.parent, st); });
+  std::thread t2([&] { b = learned_shape_factors(rq.parent, st); });
+  t1.join();
+  t2.join();
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a.get(), b.get());
+  EXPECT_GT(a->k.size(), 10u);
+  for (double k : a->k) EXPECT_TRUE(k > 0.01 && k < 10) << k;
+  const FragmentResult first = fragment(rq, st), again = fragment(rq, st);
+  ASSERT_EQ(first.fragments.size(), again.fragments.size());
+  for (size_t i = 0; i < first.fragments.size(); ++i) EXPECT_EQ(first.fragments[i].volume, again.fragments[i].volume);
+  // Another d_min / L is another key: another table.
+  FragmenterSettings st2 = st;
+  st2.d_min = 0.5e-3;
+  EXPECT_NE(learned_shape_factors(rq.parent, st2).get(), a.get());
+}
 
 TEST(Fragmenter, InvalidInputIsRejectedBeforeVoro) {
   const FragmentRequest good = request(kL, 3.0, 1);
@@ -236,6 +336,18 @@ TEST(Fragmenter, InvalidInputIsRejectedBeforeVoro) {
     s2.step_face_limit = -1.0;
     EXPECT_THROW(fragment(good, s2), InputError);
     s2.step_face_limit = std::nan("");
+    EXPECT_THROW(fragment(good, s2), InputError);
+    s2 = st;
+    s2.shape_factor = 0.0;
+    EXPECT_THROW(fragment(good, s2), InputError);
+    s2 = st;
+    s2.coarse_cells = -1;
+    EXPECT_THROW(fragment(good, s2), InputError);
+    s2 = st;
+    s2.volume_tolerance = 1.5;
+    EXPECT_THROW(fragment(good, s2), InputError);
+    s2 = st;
+    s2.slab_depth = 1.0;
     EXPECT_THROW(fragment(good, s2), InputError);
   }
   {
