@@ -335,6 +335,11 @@ void add_fragment_study_command(CLI::App& app, int& exit_code) {
   c->add_option("--learn-shape", o->settings.learn_shape, "Learn the shape factors of the parent shape (cached)")
       ->capture_default_str();
   c->add_option("--shape-factor", o->settings.shape_factor, "Cell volume / sieve size^3 of the plan")->capture_default_str();
+  c->add_option("--uniform-in-piece", o->settings.uniform_in_piece, "Plan: size uniform inside a piece of set length")
+      ->capture_default_str();
+  c->add_option("--cap-pieces", o->settings.cap_pieces, "Largest pieces cut off by planes")->capture_default_str();
+  c->add_option("--cap-min-size", o->settings.cap_min_size, "Plane cuts for planned sizes from this (L)")->capture_default_str();
+  c->add_option("--cap-angle-steps", o->settings.cap_angle_steps, "Bisection steps on a cut's direction")->capture_default_str();
   c->add_option("--coarse-cells", o->settings.coarse_cells, "Fragments of the coarse level (0 = one level)")
       ->capture_default_str();
   c->add_option("--coarse-newton", o->settings.coarse_newton_iterations, "Newton iterations of the coarse level")

@@ -10,6 +10,7 @@
 #include <random>
 #include <memory>
 #include <sstream>
+#include <deque>
 #include <future>
 #include <map>
 #include <mutex>
@@ -515,6 +516,197 @@ Region region_of_cell(ConvexPolyhedron poly, Vec3& centroid) {
 }
 
 
+
+// ---- plane cuts (the coarse pieces) ----
+
+// The region intersected with {n . x <= h} (or the region itself when n is zero), as a Voro++
+// cell about `o` (a point inside the region): its volume, and its polyhedron if asked.
+struct CutResult {
+  double volume = 0.0;
+  ConvexPolyhedron poly;  // unit coordinates, CCW from outside
+};
+
+CutResult cut_region(const Region& r, const Vec3& o, const Vec3& n, double h, bool extract) {
+  voro::voronoicell c;
+  const Vec3 lo = r.lo - o - Vec3::Constant(1e-3), hi = r.hi - o + Vec3::Constant(1e-3);
+  c.init(lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z());
+  CutResult out;
+  for (const Plane& pl : r.planes) {
+    if (!c.plane(pl.n.x(), pl.n.y(), pl.n.z(), 2.0 * (pl.d - pl.n.dot(o)))) return out;
+  }
+  if (n.squaredNorm() > 0 && !c.plane(n.x(), n.y(), n.z(), 2.0 * (h - n.dot(o)))) return out;
+  out.volume = c.volume();
+  if (extract && out.volume > 0) {
+    std::vector<double> v;
+    std::vector<int> fv;
+    c.vertices(o.x(), o.y(), o.z(), v);
+    c.face_vertices(fv);
+    out.poly.vertices.resize(v.size() / 3);
+    for (size_t k = 0; k < out.poly.vertices.size(); ++k) out.poly.vertices[k] = Vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
+    for (size_t k = 0; k < fv.size();) {
+      const int m = fv[k++];
+      out.poly.faces.emplace_back(fv.begin() + k, fv.begin() + k + m);
+      k += m;
+    }
+    if (mass_properties(out.poly).volume < 0) {
+      for (auto& f : out.poly.faces) std::reverse(f.begin(), f.end());
+    }
+  }
+  return out;
+}
+
+struct Cap {
+  ConvexPolyhedron poly;  // the piece: region ∩ {n . x >= h}, unit coordinates
+  Region rest;            // region ∩ {n . x <= h}
+  ConvexPolyhedron rest_poly;
+  Vec3 rest_centroid = Vec3::Zero();
+  double size = 0.0;      // sieve size of the piece (unit)
+};
+
+// Cuts pieces from a region: a piece of volume V is region ∩ {n . x >= h}; the normal n(phi)
+// turns from the region's shortest principal axis (phi = 0: a slab as wide as the region, the
+// largest size a piece of that volume can have) toward its longest (phi = pi/2: a cap across
+// the length, the most compact), on the side away from the impact. The offset h gives the
+// volume exactly (bisection), the angle the size (bisection, the size taken as monotone in it).
+struct CapCutter {
+  const Region& r;
+  const ConvexPolyhedron& rpoly;
+  Vec3 rc, a_short, a_long;
+  double L_unit;
+
+  CapCutter(const Region& r_, const ConvexPolyhedron& rpoly_, const Vec3& rc_, const Vec3& impact, double L)
+      : r(r_), rpoly(rpoly_), rc(rc_), L_unit(L) {
+    const PrincipalFrame f = principal_frame(mass_properties(rpoly).inertia_per_density);
+    a_short = f.axes.col(2);
+    a_long = f.axes.col(0);
+    if (a_short.dot(impact - rc) > 0) a_short = -a_short;
+    if (a_long.dot(impact - rc) > 0) a_long = -a_long;
+  }
+  Vec3 normal(double phi) const { return std::cos(phi) * a_short + std::sin(phi) * a_long; }
+  // The piece {n.x >= h} of volume V (cut_region keeps {(-n).x <= -h}); hv its offset.
+  CutResult piece_at(double phi, double V, bool extract, double& hv) const {
+    const Vec3 n = normal(phi);
+    double lo = 1e300, hi = -1e300;
+    for (const Vec3& v : rpoly.vertices) {
+      lo = std::min(lo, n.dot(v));
+      hi = std::max(hi, n.dot(v));
+    }
+    for (int it = 0; it < 48 && hi - lo > 1e-13; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (cut_region(r, rc, -n, -mid, false).volume > V ? lo : hi) = mid;
+    }
+    hv = 0.5 * (lo + hi);
+    return cut_region(r, rc, -n, -hv, extract);
+  }
+  double size_of(const ConvexPolyhedron& p) const { return std::min(sieve_size(p), L_unit); }
+  /// The most compact piece's size at volume V (phi = pi/2).
+  double min_size(double V) const {
+    double h;
+    return size_of(piece_at(0.5 * kPi, V, true, h).poly);
+  }
+};
+
+Cap cut_piece(const Region& r, const ConvexPolyhedron& rpoly, const Vec3& rc, const Vec3& impact, double V, double want,
+              double L_unit, int angle_steps) {
+  const CapCutter cc(r, rpoly, rc, impact, L_unit);
+  auto piece_at = [&](double phi, bool extract, double& hv) { return cc.piece_at(phi, V, extract, hv); };
+  auto size_of = [&](const ConvexPolyhedron& p) { return cc.size_of(p); };
+  double h0, h1;
+  CutResult p0 = piece_at(0.0, true, h0);
+  double s0 = size_of(p0.poly), phi = 0.0;
+  CutResult best = p0;
+  double best_s = s0;
+  if (want < s0) {
+    CutResult p1 = piece_at(0.5 * kPi, true, h1);
+    const double s1 = size_of(p1.poly);
+    if (want <= s1) {
+      phi = 0.5 * kPi;
+      best = p1;
+      best_s = s1;
+    } else {
+      double a = 0.0, b = 0.5 * kPi;  // s(a) > want > s(b)
+      best = std::abs(std::log(s0 / want)) < std::abs(std::log(s1 / want)) ? p0 : p1;
+      best_s = std::abs(std::log(s0 / want)) < std::abs(std::log(s1 / want)) ? s0 : s1;
+      phi = best_s == s0 ? 0.0 : 0.5 * kPi;
+      for (int it = 0; it < angle_steps; ++it) {
+        const double m = 0.5 * (a + b);
+        double hm;
+        CutResult pm = piece_at(m, true, hm);
+        const double sm = size_of(pm.poly);
+        if (std::abs(std::log(sm / want)) < std::abs(std::log(best_s / want))) {
+          best = pm;
+          best_s = sm;
+          phi = m;
+        }
+        (sm > want ? a : b) = m;
+      }
+    }
+  }
+  double hb;
+  const Vec3 n = cc.normal(phi);
+  piece_at(phi, false, hb);
+  Cap cap;
+  cap.poly = std::move(best.poly);
+  cap.size = best_s;
+  cap.rest = r;
+  cap.rest.planes.push_back(Plane{n, hb});
+  const CutResult rest = cut_region(r, rc, n, hb, true);
+  Vec3 c;
+  Region rr = region_of_cell(rest.poly, c);
+  cap.rest.lo = rr.lo;
+  cap.rest.hi = rr.hi;
+  cap.rest.volume = rr.volume;
+  cap.rest_centroid = c;
+  cap.rest.planes = rr.planes;
+  cap.rest_poly = rest.poly;
+  return cap;
+}
+// The target's quantiles tabulated once (1024 sizes, log-spaced from d_min / 2 to L; linear in
+// log size between them): the plan asks for thousands of them, and each inversion of the
+// monotone cubic costs a root search. x(p): unit size at retained mass fraction p (from the top).
+class Quantiles {
+public:
+  Quantiles(const SizeDistribution& target, double L, double d_min) : lx_(kN), ret_(kN) {
+    const double a = std::log(0.5 * d_min / L);
+    for (int i = 0; i < kN; ++i) {
+      lx_[i] = a * (1.0 - static_cast<double>(i) / (kN - 1));
+      ret_[i] = 1.0 - target.passing(std::exp(lx_[i]) * L) / 100.0;
+    }
+    ret_[kN - 1] = 0.0;
+  }
+  double x(double p) const {
+    if (p <= 0) return 1.0;
+    if (p >= ret_[0]) return std::exp(lx_[0]);
+    int lo = 0, hi = kN - 1;  // ret_ is non-increasing: the last lo with ret_[lo] >= p
+    while (hi - lo > 1) {
+      const int mid = (lo + hi) / 2;
+      (ret_[mid] >= p ? lo : hi) = mid;
+    }
+    const double f = ret_[lo] > ret_[hi] ? (ret_[lo] - p) / (ret_[lo] - ret_[hi]) : 0.0;
+    return std::exp(lx_[lo] + f * (lx_[hi] - lx_[lo]));
+  }
+
+private:
+  static constexpr int kN = 1024;
+  std::vector<double> lx_, ret_;
+};
+
+// Length of the piece starting at retained fraction q whose volume is that of a cell of the
+// size at `at` (0..1) of its own extent: D V0 = k s^3, s = x(q + at D), at most `room`.
+double piece_length(const Quantiles& Q, const ShapeFactors& kf, double V0, double q, double at, double room) {
+  auto g = [&](double D) {
+    const double s = Q.x(q + at * D);
+    return D - kf.at(s) * s * s * s / V0;
+  };
+  if (g(room) <= 0) return room;
+  double lo = 0.0, hi = room;
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (g(mid) > 0 ? hi : lo) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 }  // namespace
 double ShapeFactors::at(double s) const {
   if (k.empty()) return 0.4;
@@ -527,55 +719,21 @@ double ShapeFactors::at(double s) const {
 }
 
 std::vector<PlannedFragment> plan_fragments(const SizeDistribution& target, double L, double V0, double d_min,
-                                            const ShapeFactors& kf, int max_fragments, std::mt19937_64& rng) {
+                                            const ShapeFactors& kf, int max_fragments, std::mt19937_64& rng,
+                                            bool uniform_in_piece, double q_start) {
   // The mass axis from the coarse end (retained fraction 0) to where the fines begin
   // (retained 1 - P(d_min)) is cut into consecutive pieces. A piece starting at q, with its size
   // taken at the fraction theta ~ U(0,1) of its own extent, has the volume of a cell of that size:
   // Delta V0 = k s^3, s = x(q + theta Delta); Delta is the root of that (bisection).
   const double q_end = 1.0 - target.passing(d_min) / 100.0;
-  // The target's quantiles tabulated once (1024 sizes, log-spaced from d_min / 2 to L; linear in
-  // log size between them): the walk asks for thousands of them, and each inversion of the
-  // monotone cubic costs a root search.
-  constexpr int kN = 1024;
-  std::vector<double> lx(kN), ret(kN);  // ln(unit size), retained fraction (decreasing in size)
-  const double a = std::log(0.5 * d_min / L);
-  for (int i = 0; i < kN; ++i) {
-    lx[i] = a + (0.0 - a) * i / (kN - 1);
-    ret[i] = 1.0 - target.passing(std::exp(lx[i]) * L) / 100.0;
-  }
-  ret[kN - 1] = 0.0;
-  auto x_of = [&](double p) {  // unit size at retained fraction p
-    if (p <= 0) return 1.0;
-    // ret is non-increasing in i: find the last i with ret[i] >= p
-    int lo = 0, hi = kN - 1;
-    if (p >= ret[0]) return std::exp(lx[0]);
-    while (hi - lo > 1) {
-      const int mid = (lo + hi) / 2;
-      (ret[mid] >= p ? lo : hi) = mid;
-    }
-    const double f = ret[lo] > ret[hi] ? (ret[lo] - p) / (ret[lo] - ret[hi]) : 0.0;
-    return std::exp(lx[lo] + f * (lx[hi] - lx[lo]));
-  };
+  const Quantiles Q(target, L, d_min);
+  auto x_of = [&Q](double p) { return Q.x(p); };
   std::vector<PlannedFragment> out;
-  double q = 0.0;
+  double q = q_start;
   while (q < q_end * (1 - 1e-12) && static_cast<int>(out.size()) < max_fragments) {
     const double theta = uniform01(rng);
     const double room = q_end - q;
-    auto g = [&](double D) {
-      const double s = x_of(q + theta * D);
-      return D - kf.at(s) * s * s * s / V0;
-    };
-    double D;
-    if (g(room) <= 0) {
-      D = room;  // the last piece takes what is left
-    } else {
-      double lo = 0.0, hi = room;
-      for (int it = 0; it < 60; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (g(mid) > 0 ? hi : lo) = mid;
-      }
-      D = 0.5 * (lo + hi);
-    }
+    double D = piece_length(Q, kf, V0, q, uniform_in_piece ? 0.5 : theta, room);  // the last piece takes what is left
     if (static_cast<int>(out.size()) + 1 == max_fragments) D = room;
     const double s = x_of(q + theta * D);
     out.push_back({D * V0, s});
@@ -630,6 +788,9 @@ void validate_settings(const FragmentRequest& rq, const FragmenterSettings& st) 
     throw InputError("fragmenter: slab_depth must be in (0, 1) and slab_size > 0");
   }
   if (!(st.fine_fit_mass >= 0 && st.fine_fit_mass <= 1)) throw InputError("fragmenter: fine_fit_mass must be in [0, 1]");
+  if (st.cap_pieces < 0 || st.cap_pieces > 100 || !(st.cap_min_size >= 0) || st.cap_angle_steps < 0 || st.cap_angle_steps > 30) {
+    throw InputError("fragmenter: cap_pieces must be in [0, 100], cap_min_size >= 0, cap_angle_steps in [0, 30]");
+  }
   if (st.coarse_size_rounds < 0 || st.coarse_size_rounds > 10) throw InputError("fragmenter: coarse_size_rounds must be in [0, 10]");
   if (st.coarse_cells < 0 || st.coarse_newton_iterations < 0 || st.coarse_newton_iterations > 100 ||
       st.fine_newton_iterations < 0 || st.fine_newton_iterations > 100) {
@@ -696,12 +857,6 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
   const double vf = nf ? Pf / 100.0 * u.volume / nf : 0.0;
   const int max_fragments = std::max(1, st.max_cells - nf);
   Rng rng(rq.seed);
-  const std::vector<PlannedFragment> plan = plan_fragments(rq.target, Lsize, u.volume, st.d_min, kf, max_fragments, rng);
-  const int nF = static_cast<int>(plan.size());
-  // Two levels when there are many fragments: the `coarse_cells` largest and one "rest" cell at
-  // the impact are fitted first (few cells: cheap passes); the rest cell is then cut into the
-  // finer fragments and the fines cells.
-  const int K = (st.coarse_cells > 0 && nF > st.coarse_cells + st.coarse_cells / 2) ? st.coarse_cells : 0;
   const FitOptions coarse_fit{st.coarse_newton_iterations, st.volume_tolerance, st.volume_abs_tolerance * u.volume,
                               st.step_face_limit, st.own_cell_margin};
   const FitOptions fine_fit{st.fine_newton_iterations, st.volume_tolerance, st.volume_abs_tolerance * u.volume,
@@ -720,23 +875,78 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
 
   Region region = u.region;
   Vec3 region_inside = Vec3::Zero();
+  // Coarse pieces as plane cuts from the side away from the impact, each with its planned volume
+  // (exact) and its planned size (by the cut's direction), while the plan's sizes are at least
+  // `cap_min_size`; the rest region is cut further.
+  std::deque<CellData> cap_cells;
+  std::vector<PlannedFragment> cap_plan;
+  int n_caps = 0;
+  double q_caps = 0.0;  // retained mass fraction taken by the plane cuts
+  {
+    const Quantiles Q(rq.target, Lsize, st.d_min);
+    const double q_end = 1.0 - Pf / 100.0;
+    ConvexPolyhedron rpoly = u.poly;
+    while (n_caps < st.cap_pieces && Q.x(q_caps) >= st.cap_min_size && q_caps < q_end) {
+      // The piece's extent on the mass axis: that of a cell of the size at its middle, shortened
+      // until the most compact cut of that volume is no coarser than the extent's smallest size,
+      // so that every size of the extent can be cut. Then its size is sampled uniformly inside
+      // the extent, independently of the extent: the expectation is exact wherever it is cut.
+      const double room = q_end - q_caps;
+      double D = piece_length(Q, kf, u.volume, q_caps, 0.5, room);
+      if (!(D < room * (1 - 1e-9))) break;  // the last piece is the fine level's
+      const CapCutter probe(region, rpoly, region_inside, impact, 1.0);
+      bool feasible = false;
+      for (int k = 0; k < 10 && !feasible; ++k) {
+        feasible = probe.min_size(D * u.volume) <= Q.x(q_caps + D) * (1 + 1e-3);
+        if (!feasible) D *= 0.75;
+      }
+      if (!feasible) break;
+      const double theta = uniform01(rng);
+      const double want = Q.x(q_caps + theta * D);
+      Cap c = cut_piece(region, rpoly, region_inside, impact, D * u.volume, want, 1.0, st.cap_angle_steps);
+      if (c.poly.vertices.empty() || !(c.rest.volume > 0)) break;
+      CellData cd;
+      cd.volume = mass_properties(c.poly).volume;
+      cd.poly = std::move(c.poly);
+      cap_cells.push_back(std::move(cd));
+      cap_plan.push_back({D * u.volume, want});
+      region = c.rest;
+      region_inside = c.rest_centroid;
+      rpoly = std::move(c.rest_poly);
+      q_caps += D;
+      ++n_caps;
+    }
+  }
+  for (int j = 0; j < n_caps; ++j) {
+    cells.push_back({&cap_cells[j], region_inside, cap_plan[j].volume, false, cap_plan[j].size});
+  }
+  // The rest of the mass axis, after the plane cuts, planned for the power cells.
+  const std::vector<PlannedFragment> plan = plan_fragments(rq.target, Lsize, u.volume, st.d_min, kf,
+                                                           std::max(1, max_fragments - n_caps), rng,
+                                                           st.uniform_in_piece, q_caps);
+  const int nF = static_cast<int>(plan.size());
+  // Two power levels when there are many fragments: the `coarse_cells` largest and one "rest"
+  // cell at the impact are fitted first (few cells: cheap passes); the rest cell is then cut
+  // into the finer fragments and the fines cells.
+  int K = (st.coarse_cells > 0 && nF > st.coarse_cells + st.coarse_cells / 2) ? st.coarse_cells : 0;
   Tessellation T0;
   Layout L0;
   std::unique_ptr<Region> rest_region;
+  K = std::min(K, nF - 1);
   if (K > 0) {
-    double rest = u.volume;
+    double rest = region.volume;
     std::vector<double> coarse;
     for (int j = 0; j < K; ++j) {
       coarse.push_back(plan[j].volume);
       rest -= plan[j].volume;
     }
     const double rho_rest = equivalent_radius(rest);
-    const Vec3 rest_seed = point_near(region, impact, Vec3::Zero(), 0.7 * rho_rest, 1e-3);
-    L0 = make_layout(region, Vec3::Zero(), coarse, rest, impact, st.impact_refinement, rng, {{rest_seed, rho_rest}});
+    const Vec3 rest_seed = point_near(region, impact, region_inside, 0.7 * rho_rest, 1e-3);
+    L0 = make_layout(region, region_inside, coarse, rest, impact, st.impact_refinement, rng, {{rest_seed, rho_rest}});
     // The largest fragment, when planned near the parent's size, is a slab across the parent's
     // shortest axis on the side away from the impact: only a cut across the thinnest direction
     // leaves a piece as wide as the parent in its two larger extents (sieve size ~ L).
-    if (st.slab_size < 1 && plan[0].size >= st.slab_size) {
+    if (n_caps == 0 && st.slab_size < 1 && plan[0].size >= st.slab_size) {
       const PrincipalFrame f = principal_frame(mass_properties(u.poly).inertia_per_density);
       Vec3 a = f.axes.col(2);
       if (a.dot(impact) > 0) a = -a;
@@ -763,13 +973,15 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
         after += want[j];
       }
       for (int j = 0; j < K; ++j) L0.target[j] = want[j] * before / after;
-      L0.target[K] = u.volume - before;
+      L0.target[K] = region.volume - before;
       T0 = fit_weights(tess0, L0, coarse_fit, out.stats.tessellations, /*warm=*/true);
     }
     computed += tess0.cells_computed();
     if (T0.cells[K].volume > 0) {
       for (int j = 0; j < K; ++j) {
-        if (T0.cells[j].volume > 0) cells.push_back({&T0.cells[j], L0.seeds[j], plan[j].volume, false, plan[j].size});
+        if (T0.cells[j].volume > 0) {
+          cells.push_back({&T0.cells[j], L0.seeds[j], plan[j].volume, false, plan[j].size});
+        }
         else ++empty;
       }
       rest_region = std::make_unique<Region>(region_of_cell(T0.cells[K].poly, region_inside));
@@ -806,7 +1018,8 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
   // ---- results in SI ----
   out.stats.cells = static_cast<int>(cells.size()) + empty;
   out.stats.empty_cells = empty;
-  out.stats.levels = rest_region ? 2 : 1;
+  out.stats.levels = 1 + (rest_region ? 1 : 0) + (n_caps > 0 ? 1 : 0);
+  out.stats.plane_cuts = n_caps;
   out.stats.tessellation_equivalents = static_cast<double>(computed) / std::max(1, out.stats.cells);
   double frag_volume = 0.0, fines_cells_volume = 0.0;
   for (const OutCell& oc : cells) {

@@ -26,10 +26,22 @@ struct FragmenterSettings {
   /// Volume of a cell over its sieve size cubed, used to turn a planned fragment size into a
   /// planned volume (dimensionless, in (0.01, 10)). Measured on this project's cells: see README.
   double shape_factor = 0.4;
+  /// Plan: a piece's length is that of a cell of the size at its middle and its size is taken at
+  /// a uniform point of it, independently (exact in expectation where the size is realised);
+  /// false: length and size at the same uniform point (dimensionless switch).
+  bool uniform_in_piece = true;
+  /// At most this many of the largest planned pieces are cut off as plane cuts, from the side
+  /// away from the impact, each with its planned volume (exact) and its planned size (the cut's
+  /// direction turns from the region's shortest axis to its longest) (dimensionless, [0, 100]).
+  int cap_pieces = 6;
+  /// Only pieces planned at least this size are plane cuts (unit: parent size L, >= 0).
+  double cap_min_size = 0.4;
+  /// Bisection steps on the cut's direction for the planned size (dimensionless, [0, 30]).
+  int cap_angle_steps = 6;
   /// Fragments fitted in the first level: the largest `coarse_cells` planned fragments and one
   /// "rest" cell at the impact point are fitted first (few cells, cheap passes); the rest cell is
   /// then cut into the finer fragments and the fines cells. 0 = one level (dimensionless, >= 0).
-  int coarse_cells = 12;
+  int coarse_cells = 0;
   /// Newton iterations of the first (coarse) level's weight fit (dimensionless, [0, 100]).
   int coarse_newton_iterations = 12;
   /// Rounds of size correction of the coarse level: each coarse cell gets the volume that gives
@@ -108,7 +120,8 @@ struct FragmentStats {
   int cells = 0;                   ///< cells in the final tessellation, fines cells included
   int empty_cells = 0;             ///< cells of the final tessellation that came out empty
   int tessellations = 0;           ///< Voro++ passes over any level (fit iterations included)
-  int levels = 1;                  ///< 1, or 2 when a coarse level was fitted first
+  int levels = 1;                  ///< levels: plane cuts, coarse power cells, fine power cells
+  int plane_cuts = 0;              ///< pieces cut off by planes
   /// Cells computed by Voro++ over every pass of every level, divided by the final cell count:
   /// the cost in plain tessellations of the same cells (dimensionless)
   double tessellation_equivalents = 0.0;
@@ -165,7 +178,8 @@ struct PlannedFragment {
 /// parent's volume at unit size, `d_min` (m); at most `max_fragments` pieces (the last takes
 /// what is left). The pieces' volumes sum to V0 (1 - P(d_min)/100).
 std::vector<PlannedFragment> plan_fragments(const SizeDistribution& target, double L, double V0, double d_min,
-                                            const ShapeFactors& shape_factor, int max_fragments, std::mt19937_64& rng);
+                                            const ShapeFactors& shape_factor, int max_fragments, std::mt19937_64& rng,
+                                            bool uniform_in_piece = true, double q_start = 0.0);
 
 /// Cuts the parent. Throws InputError on invalid input (non-convex or degenerate parent,
 /// d_min >= parent size, bad density) before Voro++ is reached. Deterministic for a seed.
