@@ -519,41 +519,11 @@ Region region_of_cell(ConvexPolyhedron poly, Vec3& centroid) {
 
 // ---- plane cuts (the coarse pieces) ----
 
-// The region intersected with {n . x <= h} (or the region itself when n is zero), as a Voro++
-// cell about `o` (a point inside the region): its volume, and its polyhedron if asked.
+// A convex piece cut from a region: its volume and polyhedron (unit coordinates, CCW from outside).
 struct CutResult {
   double volume = 0.0;
   ConvexPolyhedron poly;  // unit coordinates, CCW from outside
 };
-
-CutResult cut_region(const Region& r, const Vec3& o, const Vec3& n, double h, bool extract) {
-  voro::voronoicell c;
-  const Vec3 lo = r.lo - o - Vec3::Constant(1e-3), hi = r.hi - o + Vec3::Constant(1e-3);
-  c.init(lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z());
-  CutResult out;
-  for (const Plane& pl : r.planes) {
-    if (!c.plane(pl.n.x(), pl.n.y(), pl.n.z(), 2.0 * (pl.d - pl.n.dot(o)))) return out;
-  }
-  if (n.squaredNorm() > 0 && !c.plane(n.x(), n.y(), n.z(), 2.0 * (h - n.dot(o)))) return out;
-  out.volume = c.volume();
-  if (extract && out.volume > 0) {
-    std::vector<double> v;
-    std::vector<int> fv;
-    c.vertices(o.x(), o.y(), o.z(), v);
-    c.face_vertices(fv);
-    out.poly.vertices.resize(v.size() / 3);
-    for (size_t k = 0; k < out.poly.vertices.size(); ++k) out.poly.vertices[k] = Vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
-    for (size_t k = 0; k < fv.size();) {
-      const int m = fv[k++];
-      out.poly.faces.emplace_back(fv.begin() + k, fv.begin() + k + m);
-      k += m;
-    }
-    if (mass_properties(out.poly).volume < 0) {
-      for (auto& f : out.poly.faces) std::reverse(f.begin(), f.end());
-    }
-  }
-  return out;
-}
 
 struct Cap {
   ConvexPolyhedron poly;  // the piece: region ∩ {n . x >= h}, unit coordinates
@@ -573,6 +543,8 @@ struct CapCutter {
   const ConvexPolyhedron& rpoly;
   Vec3 rc, a_short, a_long;
   double L_unit;
+  mutable voro::voronoicell base, scratch;  // the region about rc; a working copy
+  bool ok = true;
 
   CapCutter(const Region& r_, const ConvexPolyhedron& rpoly_, const Vec3& rc_, const Vec3& impact, double L)
       : r(r_), rpoly(rpoly_), rc(rc_), L_unit(L) {
@@ -581,22 +553,69 @@ struct CapCutter {
     a_long = f.axes.col(0);
     if (a_short.dot(impact - rc) > 0) a_short = -a_short;
     if (a_long.dot(impact - rc) > 0) a_long = -a_long;
+    const Vec3 lo = r.lo - rc - Vec3::Constant(1e-3), hi = r.hi - rc + Vec3::Constant(1e-3);
+    base.init(lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z());
+    for (const Plane& pl : r.planes) ok = ok && base.plane(pl.n.x(), pl.n.y(), pl.n.z(), 2.0 * (pl.d - pl.n.dot(rc)));
   }
   Vec3 normal(double phi) const { return std::cos(phi) * a_short + std::sin(phi) * a_long; }
-  // The piece {n.x >= h} of volume V (cut_region keeps {(-n).x <= -h}); hv its offset.
-  CutResult piece_at(double phi, double V, bool extract, double& hv) const {
+  // The region cut to {m . x <= g}, in `scratch`; false if nothing is left.
+  bool cut(const Vec3& m, double g) const {
+    scratch = base;
+    return scratch.plane(m.x(), m.y(), m.z(), 2.0 * (g - m.dot(rc)));
+  }
+  double volume(const Vec3& m, double g) const { return cut(m, g) ? scratch.volume() : 0.0; }
+  CutResult extract(const Vec3& m, double g) const {
+    CutResult out;
+    if (!cut(m, g)) return out;
+    out.volume = scratch.volume();
+    std::vector<double> v;
+    std::vector<int> fv;
+    scratch.vertices(rc.x(), rc.y(), rc.z(), v);
+    scratch.face_vertices(fv);
+    out.poly.vertices.resize(v.size() / 3);
+    for (size_t k = 0; k < out.poly.vertices.size(); ++k) out.poly.vertices[k] = Vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
+    for (size_t k = 0; k < fv.size();) {
+      const int m2 = fv[k++];
+      out.poly.faces.emplace_back(fv.begin() + k, fv.begin() + k + m2);
+      k += m2;
+    }
+    if (mass_properties(out.poly).volume < 0) {
+      for (auto& f : out.poly.faces) std::reverse(f.begin(), f.end());
+    }
+    return out;
+  }
+  // The piece {n.x >= h} of volume V: {(-n).x <= -h}; hv its offset (Illinois regula falsi:
+  // the volume is smooth and decreasing in h).
+  CutResult piece_at(double phi, double V, bool extract_poly, double& hv) const {
     const Vec3 n = normal(phi);
-    double lo = 1e300, hi = -1e300;
+    double a = 1e300, b = -1e300;
     for (const Vec3& v : rpoly.vertices) {
-      lo = std::min(lo, n.dot(v));
-      hi = std::max(hi, n.dot(v));
+      a = std::min(a, n.dot(v));
+      b = std::max(b, n.dot(v));
     }
-    for (int it = 0; it < 48 && hi - lo > 1e-13; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      (cut_region(r, rc, -n, -mid, false).volume > V ? lo : hi) = mid;
+    double fa = r.volume - V, fb = -V;  // f(h) = V(h) - V
+    int side = 0;
+    double h = 0.5 * (a + b);
+    for (int it = 0; it < 100; ++it) {
+      h = (a * fb - b * fa) / (fb - fa);
+      if (!(h > a && h < b)) h = 0.5 * (a + b);
+      const double fh = volume(-n, -h) - V;
+      if (std::abs(fh) <= 1e-14 * r.volume || b - a <= 1e-14) break;
+      if ((fh > 0) == (fa > 0)) {
+        a = h;
+        fa = fh;
+        if (side == -1) fb *= 0.5;
+        side = -1;
+      } else {
+        b = h;
+        fb = fh;
+        if (side == 1) fa *= 0.5;
+        side = 1;
+      }
     }
-    hv = 0.5 * (lo + hi);
-    return cut_region(r, rc, -n, -hv, extract);
+    hv = h;
+    if (!extract_poly) return CutResult{};
+    return extract(-n, -hv);
   }
   double size_of(const ConvexPolyhedron& p) const { return std::min(sieve_size(p), L_unit); }
   /// The most compact piece's size at volume V (phi = pi/2).
@@ -606,9 +625,8 @@ struct CapCutter {
   }
 };
 
-Cap cut_piece(const Region& r, const ConvexPolyhedron& rpoly, const Vec3& rc, const Vec3& impact, double V, double want,
-              double L_unit, int angle_steps) {
-  const CapCutter cc(r, rpoly, rc, impact, L_unit);
+Cap cut_piece(const CapCutter& cc, double V, double want, int angle_steps) {
+  const Region& r = cc.r;
   auto piece_at = [&](double phi, bool extract, double& hv) { return cc.piece_at(phi, V, extract, hv); };
   auto size_of = [&](const ConvexPolyhedron& p) { return cc.size_of(p); };
   double h0, h1;
@@ -645,12 +663,12 @@ Cap cut_piece(const Region& r, const ConvexPolyhedron& rpoly, const Vec3& rc, co
   double hb;
   const Vec3 n = cc.normal(phi);
   piece_at(phi, false, hb);
+  const CutResult rest = cc.extract(n, hb);
   Cap cap;
   cap.poly = std::move(best.poly);
   cap.size = best_s;
   cap.rest = r;
   cap.rest.planes.push_back(Plane{n, hb});
-  const CutResult rest = cut_region(r, rc, n, hb, true);
   Vec3 c;
   Region rr = region_of_cell(rest.poly, c);
   cap.rest.lo = rr.lo;
@@ -700,7 +718,7 @@ double piece_length(const Quantiles& Q, const ShapeFactors& kf, double V0, doubl
   };
   if (g(room) <= 0) return room;
   double lo = 0.0, hi = room;
-  for (int it = 0; it < 60; ++it) {
+  for (int it = 0; it < 60 && hi - lo > 1e-9 * room; ++it) {
     const double mid = 0.5 * (lo + hi);
     (g(mid) > 0 ? hi : lo) = mid;
   }
@@ -895,6 +913,7 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
       double D = piece_length(Q, kf, u.volume, q_caps, 0.5, room);
       if (!(D < room * (1 - 1e-9))) break;  // the last piece is the fine level's
       const CapCutter probe(region, rpoly, region_inside, impact, 1.0);
+      if (!probe.ok) break;
       bool feasible = false;
       for (int k = 0; k < 10 && !feasible; ++k) {
         feasible = probe.min_size(D * u.volume) <= Q.x(q_caps + D) * (1 + 1e-3);
@@ -903,7 +922,7 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
       if (!feasible) break;
       const double theta = uniform01(rng);
       const double want = Q.x(q_caps + theta * D);
-      Cap c = cut_piece(region, rpoly, region_inside, impact, D * u.volume, want, 1.0, st.cap_angle_steps);
+      Cap c = cut_piece(probe, D * u.volume, want, st.cap_angle_steps);
       if (c.poly.vertices.empty() || !(c.rest.volume > 0)) break;
       CellData cd;
       cd.volume = mass_properties(c.poly).volume;
@@ -918,7 +937,8 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
     }
   }
   for (int j = 0; j < n_caps; ++j) {
-    cells.push_back({&cap_cells[j], region_inside, cap_plan[j].volume, false, cap_plan[j].size});
+    // A plane cut has no seed; its centroid stands for it (FragmentResult::seeds).
+    cells.push_back({&cap_cells[j], mass_properties(cap_cells[j].poly).centroid, cap_plan[j].volume, false, cap_plan[j].size});
   }
   // The rest of the mass axis, after the plane cuts, planned for the power cells.
   const std::vector<PlannedFragment> plan = plan_fragments(rq.target, Lsize, u.volume, st.d_min, kf,

@@ -41,7 +41,7 @@ struct FragmenterSettings {
   /// Fragments fitted in the first level: the largest `coarse_cells` planned fragments and one
   /// "rest" cell at the impact point are fitted first (few cells, cheap passes); the rest cell is
   /// then cut into the finer fragments and the fines cells. 0 = one level (dimensionless, >= 0).
-  int coarse_cells = 0;
+  int coarse_cells = 8;
   /// Newton iterations of the first (coarse) level's weight fit (dimensionless, [0, 100]).
   int coarse_newton_iterations = 12;
   /// Rounds of size correction of the coarse level: each coarse cell gets the volume that gives
