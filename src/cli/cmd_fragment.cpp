@@ -132,7 +132,7 @@ int run_fragment(const FragmentOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const fragmenter::FragmentResult r = fragmenter::fragment(rq, st);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const fragmenter::PsdComparison c = fragmenter::compare_psd(r, rq.target, st.d_min);
+  const fragmenter::PsdComparison c = fragmenter::compare_psd(r, rq.target, st.d_min, fragmenter::fine_sieves(s.L, st.d_min));
 
   double frag_mass = 0.0;
   for (const auto& f : r.fragments) frag_mass += f.mass;

@@ -1,5 +1,7 @@
 #include "cli/drop_report.hpp"
 
+#include "fragmenter/fragmenter.hpp"
+
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -41,7 +43,7 @@ nlohmann::ordered_json settings_json(const sim::SimSettings& s) {
 ProgenyPsd progeny_psd(const scene::DropScene& sc, const sim::DropResult& r) {
   ProgenyPsd out;
   const double L = sc.spec.size;
-  out.sieves = sqrt2_sieve_series(L, sc.spec.settings.d_min);
+  out.sieves = fragmenter::fine_sieves(L, sc.spec.settings.d_min);  // 2^(1/8) grid with the model's anchors
   out.model_passing.assign(out.sieves.size(), 0.0);
   std::vector<double> sizes, masses, rsizes, rmasses;
   double mass = 0;

@@ -107,7 +107,8 @@ TEST(CliFragment, WritesEveryFileWithExactHeaders) {
   EXPECT_EQ(frag[0], "id,volume_m3,mass_kg,sieve_size_m,cx_m,cy_m,cz_m,vertices");
   const auto psd = lines(read_text(dir + "/psd.csv"));
   EXPECT_EQ(psd[0], "size_m,target_passing_percent,passing_percent,resolved_passing_percent");
-  EXPECT_EQ(psd.size(), 1u + 10u);  // L down to d_min: 9 sieves of the sqrt(2) series, then d_min
+  // The fine grid: L 2^(-k/8) down to d_min (36 sizes), L/1.2, L/1.5, L/10 (L/2, L/4 are on it), d_min.
+  EXPECT_EQ(psd.size(), 1u + 40u);
   EXPECT_EQ(psd[1].substr(0, 12), "0.00547,100,");
   const std::string obj = read_text(dir + "/fragments.obj");
   EXPECT_NE(obj.find("o fragment_0\n"), std::string::npos);
