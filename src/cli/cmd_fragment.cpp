@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 #include <numeric>
+#include <random>
 #include <sstream>
 #include <time.h>
 
@@ -175,6 +176,7 @@ struct StudyOptions {
   std::string mesh = "ore";
   int seeds = 20;
   std::string curves_out, cells_out;
+  bool random_impact = false;
   fragmenter::FragmenterSettings settings = [] {
     fragmenter::FragmenterSettings s;
     s.learn_shape = false;  // measured: the learned table made the fine-grid error worse (README)
@@ -196,6 +198,25 @@ double thread_cpu_ms() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+// A point on the parent's surface in a direction drawn uniformly from the seed: where a particle
+// of random orientation touches the anvil first is, to first order, anywhere on its surface.
+Vec3 random_surface_point(const ConvexPolyhedron& p, std::uint64_t seed) {
+  std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
+  std::normal_distribution<double> g;
+  Vec3 d(g(rng), g(rng), g(rng));
+  d.normalize();
+  const Vec3 c = mass_properties(p).centroid;
+  double t = 1e300;
+  for (size_t f = 0; f < p.faces.size(); ++f) {
+    Vec3 n;
+    double off;
+    face_plane(p, f, n, off);
+    const double cn = n.dot(d);
+    if (cn > 1e-12) t = std::min(t, (off - n.dot(c)) / cn);
+  }
+  return c + t * d;
 }
 
 double median(std::vector<double> v) {
@@ -251,6 +272,7 @@ int run_study(const StudyOptions& o) {
     std::vector<double> cpu;
     for (int seed = 1; seed <= o.seeds; ++seed) {
       fragmenter::FragmentRequest rq{parent, c.mat.density, target, std::nullopt, static_cast<std::uint64_t>(seed)};
+      if (o.random_impact) rq.impact_point = random_surface_point(parent, static_cast<std::uint64_t>(seed));
       const double c0 = thread_cpu_ms();
       const fragmenter::FragmentResult r = fragmenter::fragment(rq, st);
       cpu.push_back(thread_cpu_ms() - c0);
@@ -331,6 +353,7 @@ void add_fragment_study_command(CLI::App& app, int& exit_code) {
   c->add_option("--mesh", o->mesh, "Parent shape")->capture_default_str();
   c->add_option("--seeds", o->seeds, "Seeds per case (1..n)")->capture_default_str();
   c->add_option("--curves", o->curves_out, "CSV file for the mean passing and spread at every size of the fine grid");
+  c->add_flag("--random-impact", o->random_impact, "Impact at a surface point in a random direction per seed (as in a drop)");
   c->add_option("--cells", o->cells_out, "CSV file with every fragment's volume fraction, size and planned size");
   c->add_option("--learn-shape", o->settings.learn_shape, "Learn the shape factors of the parent shape (cached)")
       ->capture_default_str();

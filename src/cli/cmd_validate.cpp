@@ -82,6 +82,7 @@ nlohmann::ordered_json row_json(const EnergyRow& r) {
           {"t10_resolved", r.t10_resolved},
           {"model_t10", r.model_t10},
           {"max_psd_error_points", r.max_psd_error_points},
+          {"psd_consistent", r.psd_consistent},
           {"mass_error_relative", r.mass_error_relative},
           {"rebound_energy_ratio", r.rebound_energy_ratio},
           {"steps", r.steps},
@@ -328,7 +329,8 @@ int run(const ValidateOptions& o) {
   nlohmann::ordered_json j;
   j["setup"] = {{"size_m", base.spec.size}, {"shape", base.shape_name}, {"particles", o.particles},
                 {"seed", o.seed}, {"progeny_collected", o.follow ? "after the bodies come to rest" : "right after the first impact"}};
-  int inside = 0, rows_total = 0, t10_ok = 0, psd_ok = 0;
+  int inside = 0, rows_total = 0, t10_ok = 0, psd_ok = 0, psd_consistent = 0;
+  double pooled_gap_max = 0;
   for (size_t m = 0; m < mats.size(); ++m) {
     scene::DropScene sc = base;
     sc.spec.material = mats[m];
@@ -346,6 +348,24 @@ int run(const ValidateOptions& o) {
       inside += r.model_inside_ci;
       t10_ok += r.broken == 0 || std::abs(r.t10 - r.model_t10) <= 0.5;
       psd_ok += r.broken == 0 || r.max_psd_error_points <= 2.0;
+      psd_consistent += r.broken == 0 || r.psd_consistent;
+    }
+    // Pooled over the energies (every particle has the same mass): the progeny of all broken
+    // particles against the model's distribution at their own t10, at every size of the grid.
+    {
+      std::vector<double> gap;
+      int nb = 0;
+      for (const EnergyRow& r : res.rows) {
+        if (r.broken == 0) continue;
+        gap.resize(r.sieves.size(), 0.0);
+        for (size_t k = 0; k < r.sieves.size(); ++k) gap[k] += r.broken * (r.passing[k] - r.model_passing[k]);
+        nb += r.broken;
+      }
+      double g = 0;
+      for (double x : gap) g = std::max(g, std::abs(x) / std::max(1, nb));
+      mj["pooled_psd_gap_points"] = g;
+      mj["pooled_broken"] = nb;
+      pooled_gap_max = std::max(pooled_gap_max, g);
     }
     j["materials"].push_back(mj);
     write_file_atomic(out.file(res.material + ".csv"), table_csv(res));
@@ -356,14 +376,17 @@ int run(const ValidateOptions& o) {
   j["targets"] = {{"energies", rows_total},
                   {"model_inside_ci95", inside},
                   {"t10_within_0.5_points", t10_ok},
-                  {"psd_within_2_points", psd_ok}};
+                  {"psd_within_2_points", psd_ok},
+                  {"psd_consistent_with_model", psd_consistent},
+                  {"pooled_psd_gap_points", pooled_gap_max}};
   j["wall_seconds"] = wall;
   j["threads"] = o.threads;
   j["settings"] = settings_json(base.spec.settings);
   write_file_atomic(out.file("summary.json"), j.dump(2) + "\n");
   out.commit();
   std::cerr << "validate: " << inside << "/" << rows_total << " energies with the model inside the 95 % interval, t10 within 0.5 points at "
-            << t10_ok << ", PSD within 2 points at " << psd_ok << "; " << wall << " s wall; results in " << o.out << "\n";
+            << t10_ok << ", PSD within 2 points at " << psd_ok << " (within max(2 points, 1.96 standard errors) at "
+            << psd_consistent << "; pooled over the energies within " << pooled_gap_max << " points); " << wall << " s wall; results in " << o.out << "\n";
   return 0;
 }
 

@@ -75,6 +75,7 @@ MaterialResult run_validation(const scene::DropScene& base, const std::vector<do
     row.model_passing = psd.model_passing;
     row.passing = psd.passing;
     row.max_psd_error_points = psd.max_error_points;
+    row.psd_consistent = psd.consistent;
     row.t10 = psd.t10;
     row.t10_resolved = psd.t10_resolved;
     row.mass_error_relative = r.max_mass_error_relative;

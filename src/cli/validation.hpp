@@ -22,6 +22,7 @@ struct EnergyRow {
   double t10 = 0, t10_resolved = 0;    ///< progeny (fragments + fines / fragments only) (mass %)
   double model_t10 = 0;                ///< mass-weighted model t10 at the breaking energies (mass %)
   double max_psd_error_points = 0;
+  bool psd_consistent = true;          ///< every size within max(2 points, 1.96 standard errors)
   std::vector<double> sieves, model_passing, passing;  ///< progeny distribution (m, %)
   double mass_error_relative = 0;
   double rebound_energy_ratio = 0;     ///< mean over unbroken particles (dimensionless)

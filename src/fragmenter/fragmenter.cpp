@@ -546,12 +546,14 @@ struct CapCutter {
   mutable voro::voronoicell base, scratch;  // the region about rc; a working copy
   bool ok = true;
 
-  CapCutter(const Region& r_, const ConvexPolyhedron& rpoly_, const Vec3& rc_, const Vec3& impact, double L)
+  CapCutter(const Region& r_, const ConvexPolyhedron& rpoly_, const Vec3& rc_, const Vec3& impact, double L,
+            bool flip_short = false)
       : r(r_), rpoly(rpoly_), rc(rc_), L_unit(L) {
     const PrincipalFrame f = principal_frame(mass_properties(rpoly).inertia_per_density);
     a_short = f.axes.col(2);
     a_long = f.axes.col(0);
     if (a_short.dot(impact - rc) > 0) a_short = -a_short;
+    if (flip_short) a_short = -a_short;
     if (a_long.dot(impact - rc) > 0) a_long = -a_long;
     const Vec3 lo = r.lo - rc - Vec3::Constant(1e-3), hi = r.hi - rc + Vec3::Constant(1e-3);
     base.init(lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z());
@@ -625,7 +627,20 @@ struct CapCutter {
   }
 };
 
-Cap cut_piece(const CapCutter& cc, double V, double want, int angle_steps) {
+Cap cut_piece(const CapCutter& cc0, const CapCutter& flipped, double V, double want, int angle_steps) {
+  // The slab across the shortest axis is as wide as the region only where the region is: when
+  // the planned size is above what the slab away from the impact reaches, the slab on the other
+  // side is taken if it reaches further (the impact is then in the piece, not in the rest).
+  const CapCutter* pick = &cc0;
+  {
+    double h;
+    const double s_here = cc0.size_of(cc0.piece_at(0.0, V, true, h).poly);
+    if (want > s_here * (1 + 1e-3)) {
+      const double s_there = flipped.size_of(flipped.piece_at(0.0, V, true, h).poly);
+      if (s_there > s_here) pick = &flipped;
+    }
+  }
+  const CapCutter& cc = *pick;
   const Region& r = cc.r;
   auto piece_at = [&](double phi, bool extract, double& hv) { return cc.piece_at(phi, V, extract, hv); };
   auto size_of = [&](const ConvexPolyhedron& p) { return cc.size_of(p); };
@@ -922,7 +937,8 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
       if (!feasible) break;
       const double theta = uniform01(rng);
       const double want = Q.x(q_caps + theta * D);
-      Cap c = cut_piece(probe, D * u.volume, want, st.cap_angle_steps);
+      const CapCutter flipped(region, rpoly, region_inside, impact, 1.0, true);
+      Cap c = cut_piece(probe, flipped, D * u.volume, want, st.cap_angle_steps);
       if (c.poly.vertices.empty() || !(c.rest.volume > 0)) break;
       CellData cd;
       cd.volume = mass_properties(c.poly).volume;
