@@ -214,8 +214,8 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // Pinned: changes only when the physics changes (update deliberately, with the reason).
   // 2026-12-12: fragmenter speed-up (initial weights keep seeds in their own cells, bounded Newton
   // steps) changes the fragments, hence the hash (was 0x1bd5c0f02f3ea9d9; then 0xbe62d2920f98e77f until the
-  // second-generation fragmenter, whose planned fragments change every cell).
-  EXPECT_EQ(a.state_hash, 0x8ab649735ea3f2b5ULL) << std::hex << a.state_hash;
+  // second-generation fragmenter: planned pieces, plane cuts and power levels change every cell).
+  EXPECT_EQ(a.state_hash, 0x5cb5a0787a1209f9ULL) << std::hex << a.state_hash;
 }
 
 }  // namespace
