@@ -1,4 +1,5 @@
 #include "cli/cmd_fragment.hpp"
+#include "cli/cli_common.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -37,8 +38,9 @@ struct FragmentOptions {
   std::string mesh = "ore";
   std::string d_min = "0.25mm";
   std::string impact;
-  std::uint64_t seed = 1;
+  long long seed = 1;
   std::string out;
+  bool force = false;
 };
 
 // The parent (scaled to sieve size L) and the target t10 of one run, from the options.
@@ -126,9 +128,9 @@ int run_fragment(const FragmentOptions& o) {
   if (!(st.d_min > 0)) throw InputError("--d-min: must be positive");
   if (!(st.d_min < s.L)) throw InputError("--d-min: " + num(st.d_min) + " m must be below the parent size " + num(s.L) + " m");
   const fragmenter::FragmentRequest rq{s.parent, s.mat.density, model::progeny_distribution(s.mat, s.L, s.t10),
-                                       parse_impact(o.impact), o.seed};
+                                       parse_impact(o.impact), static_cast<std::uint64_t>(o.seed)};
 
-  StagedDir dir(o.out);
+  StagedDir dir(o.out, "fragment", o.force);
   const auto t0 = std::chrono::steady_clock::now();
   const fragmenter::FragmentResult r = fragmenter::fragment(rq, st);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -273,8 +275,9 @@ void add_fragment_command(CLI::App& app, int& exit_code) {
   c->add_option("--mesh", o->mesh, "Parent shape: ore, cube, sphere or a mesh file (OBJ/STL/PLY)")->capture_default_str();
   c->add_option("--d-min", o->d_min, "Minimum fragment size; smaller cells go to the fines")->capture_default_str();
   c->add_option("--impact", o->impact, "Impact point x,y,z in the parent's frame (unit: m)");
-  c->add_option("--seed", o->seed, "Seed of the random generator")->capture_default_str();
+  c->add_option("--seed", o->seed, "Seed of the random generator, 0 .. 2^63-1")->check(CLI::Range(0LL, kMaxSeed))->capture_default_str();
   c->add_option("--out", o->out, "Output folder (written atomically)")->required();
+  add_force_flag(c, o->force);
   c->callback([o, &exit_code] { exit_code = run_fragment(*o); });
 }
 
@@ -288,7 +291,7 @@ void add_fragment_study_command(CLI::App& app, int& exit_code) {
   c->add_option("--size", o->size, "Parent sieve size L")->capture_default_str();
   c->add_option("--d-min", o->d_min, "Minimum fragment size")->capture_default_str();
   c->add_option("--mesh", o->mesh, "Parent shape")->capture_default_str();
-  c->add_option("--seeds", o->seeds, "Seeds per case (1..n)")->capture_default_str();
+  c->add_option("--seeds", o->seeds, "Seeds per case (1..n)")->check(CLI::Range(1, 100000))->capture_default_str();
   c->add_option("--shape-passes", o->settings.shape_passes, "Layouts tried per parent")->capture_default_str();
   c->add_option("--correction-rounds", o->settings.correction_rounds, "Size-class corrections per layout")
       ->capture_default_str();

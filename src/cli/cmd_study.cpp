@@ -13,6 +13,7 @@
 #include "cli/drop_report.hpp"
 #include "cli/validation.hpp"
 #include "core/error.hpp"
+#include "cli/cli_common.hpp"
 #include "core/output_dir.hpp"
 #include "report/plot.hpp"
 #include "scene/materials.hpp"
@@ -24,6 +25,7 @@ struct StudyOptions {
   std::string materials = "copper_ore,limestone", out = "results/study";
   int particles = 16, energy_count = 6;
   long long seed = 1;
+  bool force = false;
 };
 
 struct Config {
@@ -80,8 +82,12 @@ int run(const StudyOptions& o) {
   if (o.particles < 1 || o.energy_count < 1) throw InputError("--particles and --energy-count must be at least 1");
   std::vector<model::Material> mats;
   std::stringstream ss(o.materials);
-  for (std::string item; std::getline(ss, item, ',');) mats.push_back(scene::load_material(item));
-  StagedDir out(o.out);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (item.empty()) throw InputError("--materials: malformed list '" + o.materials + "'");
+    mats.push_back(scene::load_material(item));
+  }
+  if (mats.empty()) throw InputError("--materials: give at least one material");
+  StagedDir out(o.out, "study", o.force);
 
   const sim::SimSettings d;
   std::vector<Config> grid;
@@ -162,10 +168,11 @@ void add_study_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<StudyOptions>();
   CLI::App* c = app.add_subcommand("study", "Speed against error over a grid of settings (reduced validation)");
   c->add_option("--materials", o->materials, "Comma-separated materials")->capture_default_str();
-  c->add_option("--particles", o->particles, "Particles per energy")->capture_default_str();
-  c->add_option("--energy-count", o->energy_count, "Energies per material")->capture_default_str();
-  c->add_option("--seed", o->seed, "Random seed")->capture_default_str();
+  c->add_option("--particles", o->particles, "Particles per energy")->check(CLI::Range(1, 100000))->capture_default_str();
+  c->add_option("--energy-count", o->energy_count, "Energies per material")->check(CLI::Range(1, 1000))->capture_default_str();
+  c->add_option("--seed", o->seed, "Random seed, 0 .. 2^63-1")->check(CLI::Range(0LL, kMaxSeed))->capture_default_str();
   c->add_option("--out", o->out, "Output folder")->capture_default_str();
+  add_force_flag(c, o->force);
   c->callback([o, &exit_code] { exit_code = run(*o); });
 }
 

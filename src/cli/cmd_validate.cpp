@@ -4,12 +4,14 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <set>
 #include <memory>
 #include <sstream>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
+#include "cli/cli_common.hpp"
 #include "cli/drop_report.hpp"
 #include "cli/validation.hpp"
 #include "core/error.hpp"
@@ -32,6 +34,7 @@ struct ValidateOptions {
   std::string fractions = "0.3,0.5,0.7";
   std::string contact_energy;
   int max_impacts = 60;
+  bool force = false;
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -41,6 +44,7 @@ std::vector<std::string> split(const std::string& s) {
     if (item.empty()) throw InputError("--materials: malformed list '" + s + "'");
     v.push_back(item);
   }
+  if (v.empty()) throw InputError("--materials: give at least one material");
   return v;
 }
 
@@ -91,7 +95,8 @@ nlohmann::ordered_json row_json(const EnergyRow& r) {
 void write_plots(const std::filesystem::path& dir, const model::Material& mat, double L, const MaterialResult& res) {
   using report::Chart;
   using report::Series;
-  const std::string name = res.material;
+  const std::string name = res.material;          // for titles
+  const std::string file = safe_file_name(name);  // for file names: never a path
   // Breakage probability: model curve, simulated fractions with 95 % intervals.
   Chart p;
   p.title = name + ", " + std::to_string(L * 1e3).substr(0, 4) + " mm: breakage probability";
@@ -118,7 +123,7 @@ void write_plots(const std::filesystem::path& dir, const model::Material& mat, d
     abs.y.push_back(r.model_P0_absorbed);
   }
   p.series = {model, abs, sim};
-  report::write_png(p, (dir / (name + "_probability.png")).string());
+  report::write_png(p, (dir / (file + "_probability.png")).string());
 
   // t10 against energy.
   Chart t;
@@ -146,7 +151,7 @@ void write_plots(const std::filesystem::path& dir, const model::Material& mat, d
   }
   t.series = {tm};
   if (!ts.x.empty()) t.series.insert(t.series.end(), {tb, ts, tr});
-  report::write_png(t, (dir / (name + "_t10.png")).string());
+  report::write_png(t, (dir / (file + "_t10.png")).string());
 
   // Progeny size distributions at four energies with breakage (Figs. 5-6 of the paper).
   std::vector<const EnergyRow*> broken;
@@ -185,7 +190,7 @@ void write_plots(const std::filesystem::path& dir, const model::Material& mat, d
     c.series = {m, s};
     panels.push_back(c);
   }
-  report::write_png_grid(panels, panels.size() > 2 ? 2 : 1, panels.size() > 1 ? 2 : 1, (dir / (name + "_psd.png")).string());
+  report::write_png_grid(panels, panels.size() > 2 ? 2 : 1, panels.size() > 1 ? 2 : 1, (dir / (file + "_psd.png")).string());
 }
 
 std::string table_csv(const MaterialResult& res) {
@@ -206,7 +211,7 @@ std::string table_csv(const MaterialResult& res) {
 
 // Repeated impacts at fixed fractions of E50 until breakage, against the damage law.
 int run_repeated(const ValidateOptions& o, const std::vector<model::Material>& mats, scene::DropScene base) {
-  StagedDir out(o.out);
+  StagedDir out(o.out, "validate-repeated", o.force);
   std::vector<double> fractions = parse_quantity_list(o.fractions, Dimension::Dimensionless, "--fractions");
   for (double f : fractions)
     if (!(f > 0 && f < 1)) throw InputError("--fractions: each must be in (0, 1)");
@@ -303,10 +308,16 @@ int run(const ValidateOptions& o) {
   base.spec.stop_after_first_impact = !o.follow;
   if (!o.contact_energy.empty()) base.spec.settings.contact_energy = scene::parse_contact_energy(o.contact_energy, "--contact-energy");
   std::vector<model::Material> mats;
-  for (const std::string& m : split(o.materials)) mats.push_back(scene::load_material(m));
+  std::set<std::string> files;
+  for (const std::string& m : split(o.materials)) {
+    mats.push_back(scene::load_material(m));
+    if (!files.insert(safe_file_name(mats.back().name)).second) {
+      throw InputError("--materials: two materials named '" + mats.back().name + "' (their outputs would collide)");
+    }
+  }
   if (o.repeated) return run_repeated(o, mats, base);
 
-  StagedDir out(o.out);  // validated before any simulation
+  StagedDir out(o.out, "validate", o.force);  // validated before any simulation
   std::vector<std::vector<double>> energies;
   int total = 0;
   for (const model::Material& m : mats) {
@@ -348,7 +359,7 @@ int run(const ValidateOptions& o) {
       psd_ok += r.broken == 0 || r.max_psd_error_points <= 2.0;
     }
     j["materials"].push_back(mj);
-    write_file_atomic(out.file(res.material + ".csv"), table_csv(res));
+    write_file_atomic(out.file(safe_file_name(res.material) + ".csv"), table_csv(res));
     write_plots(out.staging(), mats[m], base.spec.size, res);
   }
   bar.finish();
@@ -374,18 +385,21 @@ void add_validate_command(CLI::App& app, int& exit_code) {
   CLI::App* c = app.add_subcommand("validate", "Reproduce the paper's drop test (2 materials x 16 energies) against the model");
   c->add_option("--materials", o->materials, "Comma-separated materials")->capture_default_str();
   c->add_option("--energies", o->energies, "Comma-separated nominal energies (J/kg) instead of the 16 of the paper");
-  c->add_option("--energy-count", o->energy_count, "Number of energies spanning P0 = 0.1 % .. 99.99 %")->capture_default_str();
-  c->add_option("--particles", o->particles, "Particles per energy")->capture_default_str();
+  c->add_option("--energy-count", o->energy_count, "Number of energies spanning P0 = 0.1 % .. 99.99 %")
+      ->check(CLI::Range(1, 1000))->capture_default_str();
+  c->add_option("--particles", o->particles, "Particles per energy")->check(CLI::Range(1, 100000))->capture_default_str();
   c->add_option("--scene", o->scene, "Scene file for shape, size and settings");
-  c->add_option("--threads", o->threads, "Worker threads (default: all cores)");
-  c->add_option("--seed", o->seed, "Random seed")->capture_default_str();
+  c->add_option("--threads", o->threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+  c->add_option("--seed", o->seed, "Random seed, 0 .. 2^63-1")->check(CLI::Range(0LL, kMaxSeed))->capture_default_str();
   c->add_option("--out", o->out, "Output folder")->capture_default_str();
   c->add_flag("--follow", o->follow, "Follow the progeny until it comes to rest (slower) instead of collecting it as spawned");
   c->add_option("--contact-energy", o->contact_energy,
                  "Event energy: effective_mass (1/2 m_eff v_n^2, default) or centroid (1/2 m (v_cm.n)^2 = v^2/2 for a drop)");
   c->add_flag("--repeated", o->repeated, "Repeated impacts at fixed fractions of E50 until breakage");
   c->add_option("--fractions", o->fractions, "With --repeated: fractions of E50")->capture_default_str();
-  c->add_option("--max-impacts", o->max_impacts, "With --repeated: impacts before giving up")->capture_default_str();
+  c->add_option("--max-impacts", o->max_impacts, "With --repeated: impacts before giving up")
+      ->check(CLI::Range(1, 100000))->capture_default_str();
+  add_force_flag(c, o->force);
   c->callback([o, &exit_code] { exit_code = run(*o); });
 }
 

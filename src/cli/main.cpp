@@ -11,8 +11,13 @@
 #include "cli/cmd_validate.hpp"
 #include "cli/cmd_render_demo.hpp"
 #include "core/error.hpp"
+#include "core/output_dir.hpp"
+
+#include <new>
 
 int main(int argc, char** argv) {
+  // Before any thread starts: SIGINT/SIGTERM/SIGHUP remove the staging folders of this run.
+  breaksim::install_signal_cleanup();
   CLI::App app{"breaksim: particle breakage simulation with the Tavares model"};
   app.require_subcommand(1);
   int exit_code = 0;
@@ -26,14 +31,21 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : breaksim::cli::kExitBadInput;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::cerr << "breaksim: " << e.what() << " (see --help)\n";  // one line
+    return breaksim::cli::kExitBadInput;
   } catch (const breaksim::InputError& e) {
     std::cerr << "breaksim: " << e.what() << "\n";
     return breaksim::cli::kExitBadInput;
+  } catch (const breaksim::EnvironmentError& e) {
+    std::cerr << "breaksim: " << e.what() << "\n";
+    return breaksim::cli::kExitEnvironment;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "breaksim: out of memory\n";
+    return breaksim::cli::kExitEnvironment;
   } catch (const std::exception& e) {
-    std::cerr << "breaksim: error: " << e.what() << "\n";
-    return 1;
+    std::cerr << "breaksim: internal error: " << e.what() << "\n";
+    return breaksim::cli::kExitInternal;
   }
   return exit_code;
 }

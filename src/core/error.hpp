@@ -15,4 +15,10 @@ public:
   explicit InputError(const std::string& what) : std::runtime_error(what) {}
 };
 
+/// The environment failed (missing tool or driver, failed write or rename): exit code 3.
+class EnvironmentError : public std::runtime_error {
+public:
+  explicit EnvironmentError(const std::string& what) : std::runtime_error(what) {}
+};
+
 }  // namespace breaksim

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -79,19 +80,24 @@ void read_settings(TomlReader& r, sim::SimSettings& s) {
   auto n = [&](const char* key, double& field) {
     if (auto v = r.number_opt(key)) field = *v;
   };
-  auto i = [&](const char* key, int& field) {
-    if (auto v = r.integer_opt(key)) field = static_cast<int>(*v);
+  auto i = [&](const char* key, int& field, long long lo, long long hi) {
+    if (auto v = r.integer_opt(key)) {
+      if (*v < lo || *v > hi) {
+        throw InputError(r.at(key) + ": must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      }
+      field = static_cast<int>(*v);
+    }
   };
   q("max_time_step", Dimension::Time, s.max_time_step);
   q("min_time_step", Dimension::Time, s.min_time_step);
   n("max_motion_fraction", s.max_motion_fraction);
-  i("solver_iterations", s.solver_iterations);
+  i("solver_iterations", s.solver_iterations, 1, 10000);
   q("solver_tolerance", Dimension::Velocity, s.solver_tolerance);
   n("restitution", s.restitution);
   n("friction", s.friction);
   n("margin_fraction", s.margin_fraction);
   q("restitution_velocity_threshold", Dimension::Velocity, s.restitution_velocity_threshold);
-  i("max_hull_vertices", s.max_hull_vertices);
+  i("max_hull_vertices", s.max_hull_vertices, 0, 100000);
   q("rest_linear_speed", Dimension::Velocity, s.rest_linear_speed);
   n("rest_angular_speed", s.rest_angular_speed);
   q("rest_time", Dimension::Time, s.rest_time);
@@ -125,18 +131,70 @@ void read_settings(TomlReader& r, sim::SimSettings& s) {
 
 void validate_settings(const sim::SimSettings& s, const std::string& where) {
   auto bad = [&](const std::string& key, const std::string& what) { throw InputError(where + ": settings." + key + ": " + what); };
-  if (!(s.max_time_step > 0)) bad("max_time_step", "must be positive");
-  if (!(s.min_time_step > 0) || s.min_time_step > s.max_time_step) bad("min_time_step", "must be in (0, max_time_step]");
+  auto finite = [&](const std::string& key, double v) {
+    if (!std::isfinite(v)) bad(key, "must be finite");
+  };
+  for (const auto& [k, v] : std::initializer_list<std::pair<const char*, double>>{
+           {"max_time_step", s.max_time_step}, {"min_time_step", s.min_time_step},
+           {"max_motion_fraction", s.max_motion_fraction}, {"solver_tolerance", s.solver_tolerance},
+           {"restitution", s.restitution}, {"friction", s.friction}, {"margin_fraction", s.margin_fraction},
+           {"restitution_velocity_threshold", s.restitution_velocity_threshold},
+           {"rest_linear_speed", s.rest_linear_speed}, {"rest_angular_speed", s.rest_angular_speed},
+           {"rest_time", s.rest_time}, {"min_specific_energy", s.min_specific_energy}, {"d_min", s.d_min},
+           {"impact_refinement", s.impact_refinement}, {"anvil_youngs_modulus", s.anvil_youngs_modulus},
+           {"anvil_poisson_ratio", s.anvil_poisson_ratio}, {"gravity", s.gravity}}) {
+    finite(k, v);
+  }
+  if (!(s.max_time_step > 0) || s.max_time_step > 1e-3) bad("max_time_step", "must be in (0, 1 ms]");
+  if (!(s.min_time_step >= 1e-13) || s.min_time_step > s.max_time_step) {
+    bad("min_time_step", "must be in [1e-13 s, max_time_step]: a smaller step never ends a run");
+  }
   if (!(s.max_motion_fraction > 0) || s.max_motion_fraction > 0.5) bad("max_motion_fraction", "must be in (0, 0.5]");
-  if (s.solver_iterations < 1) bad("solver_iterations", "must be at least 1");
+  if (s.solver_iterations < 1 || s.solver_iterations > 10000) bad("solver_iterations", "must be in [1, 10000]");
+  if (!(s.solver_tolerance >= 0) || s.solver_tolerance > 1.0) bad("solver_tolerance", "must be in [0, 1] m/s");
   if (!(s.restitution >= 0 && s.restitution <= 1)) bad("restitution", "must be in [0, 1]");
-  if (!(s.friction >= 0)) bad("friction", "must be >= 0");
+  if (!(s.friction >= 0) || s.friction > 10) bad("friction", "must be in [0, 10]");
   if (!(s.margin_fraction > 0 && s.margin_fraction < 0.1)) bad("margin_fraction", "must be in (0, 0.1)");
-  if (s.max_hull_vertices != 0 && s.max_hull_vertices < 8) bad("max_hull_vertices", "must be 0 (no cap) or at least 8");
+  if (!(s.restitution_velocity_threshold >= 0) || s.restitution_velocity_threshold > 10) {
+    bad("restitution_velocity_threshold", "must be in [0, 10] m/s");
+  }
+  if (s.max_hull_vertices != 0 && (s.max_hull_vertices < 8 || s.max_hull_vertices > 100000)) {
+    bad("max_hull_vertices", "must be 0 (no cap) or in [8, 100000]");
+  }
+  if (!(s.rest_linear_speed >= 0)) bad("rest_linear_speed", "must be >= 0");
+  if (!(s.rest_angular_speed >= 0)) bad("rest_angular_speed", "must be >= 0");
+  if (!(s.rest_time >= 0)) bad("rest_time", "must be >= 0");
   if (!(s.min_specific_energy >= 0)) bad("min_specific_energy", "must be >= 0");
   if (!(s.d_min > 0)) bad("d_min", "must be positive");
+  if (!(s.impact_refinement >= 0) || s.impact_refinement > 100) bad("impact_refinement", "must be in [0, 100]");
   if (!(s.anvil_youngs_modulus >= 0)) bad("anvil_youngs_modulus", "must be >= 0 (0 = rigid)");
-  if (!(s.gravity >= 0)) bad("gravity", "must be >= 0");
+  if (!(s.anvil_poisson_ratio >= -1 && s.anvil_poisson_ratio < 0.5)) bad("anvil_poisson_ratio", "must be in [-1, 0.5)");
+  if (!(s.gravity >= 0) || s.gravity > 1e4) bad("gravity", "must be in [0, 10^4] m/s^2");
+}
+
+void validate_run(const sim::DropSpec& spec, const std::string& where) {
+  if (spec.count < 1 || spec.count > 100000) throw InputError(where + ": count must be in [1, 100000]");
+  if (spec.seed > static_cast<std::uint64_t>(9223372036854775807LL)) throw InputError(where + ": seed must be in [0, 2^63-1]");
+  if (!(spec.size > 0) || !(spec.size <= 1.0)) throw InputError(where + ": size must be in (0, 1 m]");
+  if (!(spec.time_limit > 0) || !std::isfinite(spec.time_limit)) throw InputError(where + ": time_limit must be positive");
+  if (!(spec.after >= 0) || !std::isfinite(spec.after)) throw InputError(where + ": after must be >= 0");
+}
+
+double estimated_steps(const sim::DropSpec& spec) {
+  const double horizon = spec.after > 0 ? std::min(spec.after, spec.time_limit) : spec.time_limit;
+  const double v = std::max(spec.impact_velocity, 1e-3);
+  const double dt = std::min(spec.settings.max_time_step, spec.settings.max_motion_fraction * spec.size / v);
+  return static_cast<double>(spec.count) * std::ceil(horizon / dt);
+}
+
+void check_run_length(const sim::DropSpec& spec, bool allow, const std::string& flag) {
+  const double n = estimated_steps(spec);
+  if (allow || n <= kMaxEstimatedSteps) return;
+  std::ostringstream m;
+  m << "time_limit/after: the run may take up to " << std::setprecision(3) << n << " steps (" << spec.count
+    << " drops, time limit " << spec.time_limit << " s, after " << spec.after << " s), above the bound of "
+    << kMaxEstimatedSteps << " (about half an hour); shorten time_limit or after, lower count, or add " << flag;
+  throw InputError(m.str());
 }
 
 DropScene load_drop_scene(const std::string& path) {
@@ -150,7 +208,7 @@ DropScene load_drop_scene(const std::string& path) {
     sc.spec.material = load_material(is_path && std::filesystem::path(*m).is_relative() ? (base / *m).string() : *m);
   }
   if (auto v = r.quantity_opt("size", Dimension::Length)) {
-    if (!(*v > 0)) throw InputError(r.at("size") + ": must be positive");
+    if (!(*v > 0) || *v > 1.0) throw InputError(r.at("size") + ": must be in (0, 1 m]");
     sc.spec.size = *v;
   }
   if (auto v = r.string_opt("shape")) {
@@ -166,20 +224,36 @@ DropScene load_drop_scene(const std::string& path) {
   c.velocity = r.quantity_opt("velocity", Dimension::Velocity);
   c.height = r.quantity_opt("height", Dimension::Length);
   c.probability = r.number_opt("probability");
-  if (auto v = r.integer_opt("seed")) sc.spec.seed = static_cast<std::uint64_t>(*v);
+  if (auto v = r.integer_opt("seed")) {
+    if (*v < 0) throw InputError(r.at("seed") + ": must be in [0, 2^63-1]");
+    sc.spec.seed = static_cast<std::uint64_t>(*v);
+  }
   if (auto v = r.boolean_opt("random_orientation")) sc.spec.random_orientation = *v;
-  if (auto v = r.quantity_opt("d_min", Dimension::Length)) sc.spec.settings.d_min = *v;
+  if (auto v = r.quantity_opt("d_min", Dimension::Length)) {
+    if (!(*v > 0)) throw InputError(r.at("d_min") + ": must be positive");
+    sc.spec.settings.d_min = *v;
+  }
   if (auto v = r.quantity_opt("time_limit", Dimension::Time)) {
     if (!(*v > 0)) throw InputError(r.at("time_limit") + ": must be positive");
     sc.spec.time_limit = *v;
   }
   if (auto v = r.quantity_opt("after", Dimension::Time)) {
-    if (!(*v >= 0)) throw InputError(r.at("after") + ": must be >= 0");
+    if (!(*v > 0)) throw InputError(r.at("after") + ": must be positive (leave it out to follow until rest)");
     sc.spec.after = *v;
   }
   if (auto out = r.table_opt("output")) {
-    if (auto d = out->string_opt("dir")) sc.out_dir = *d;
-    if (auto v = out->quantity_opt("vtk_interval", Dimension::Time)) sc.vtk_interval = *v;
+    if (auto d = out->string_opt("dir")) {
+      if (d->empty()) throw InputError(out->at("dir") + ": empty path");
+      sc.out_dir = *d;
+    }
+    if (auto d = out->string_opt("vtk")) {
+      if (d->empty()) throw InputError(out->at("vtk") + ": empty path");
+      sc.vtk_dir = *d;
+    }
+    if (auto v = out->quantity_opt("vtk_interval", Dimension::Time)) {
+      if (!(*v > 0)) throw InputError(out->at("vtk_interval") + ": must be positive");
+      sc.vtk_interval = *v;
+    }
     out->reject_unknown();
   }
   if (auto cam = r.table_opt("camera")) {
@@ -205,6 +279,7 @@ DropScene load_drop_scene(const std::string& path) {
   if (!c.energy && !c.velocity && !c.height && !c.probability) c.probability = 0.5;
   apply_impact(sc, c, path);
   validate_settings(sc.spec.settings, path);
+  validate_run(sc.spec, path);
   if (sc.spec.settings.d_min >= sc.spec.size) throw InputError(path + ": d_min must be smaller than size");
   return sc;
 }

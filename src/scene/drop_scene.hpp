@@ -14,7 +14,8 @@ struct DropScene {
   std::string shape_name = "ore";     ///< "ore", "cube", "sphere" or a mesh path
   double nominal_energy = 0.0;        ///< v^2/2 at impact (unit: J/kg)
   std::string out_dir = "results/drop";  ///< default output folder
-  double vtk_interval = 0.0;          ///< VTK snapshot interval; 0 = none (unit: s)
+  double vtk_interval = 0.0;          ///< VTK snapshot interval; 0 = not given (unit: s)
+  std::string vtk_dir;                ///< VTK output folder ([output] vtk); empty = none
   std::string source = "built-in default";  ///< where it came from, for reports
   std::string warning;                ///< e.g. a non-convex mesh replaced by its hull
   /// Camera for frames ([camera] table); unset: automatic framing.
@@ -43,6 +44,22 @@ void apply_impact(DropScene& scene, const ImpactChoice& choice, const std::strin
 
 /// Checks every simulation setting's range; throws InputError naming "settings.<key>".
 void validate_settings(const sim::SimSettings& s, const std::string& where);
+
+/// Checks the run's own fields (count, seed, time limit, after, size); throws InputError.
+void validate_run(const sim::DropSpec& spec, const std::string& where);
+
+/// Upper estimate of the simulation steps of a run: count x the simulated horizon (time_limit,
+/// or `after` when set) over the step the impact speed allows (max_motion_fraction x size / v,
+/// at most max_time_step).
+double estimated_steps(const sim::DropSpec& spec);
+
+/// Largest estimated_steps() run without `allow` (about half an hour on one core at the
+/// measured ~10^4 steps/s of the default scene).
+inline constexpr double kMaxEstimatedSteps = 2e7;
+
+/// Throws InputError, naming the estimate, the bound and `flag`, if estimated_steps(spec) >
+/// kMaxEstimatedSteps and `allow` is false.
+void check_run_length(const sim::DropSpec& spec, bool allow, const std::string& flag);
 
 /// "effective_mass" or "centroid" (sim::ContactEnergy); throws InputError naming `where`.
 sim::ContactEnergy parse_contact_energy(const std::string& name, const std::string& where);

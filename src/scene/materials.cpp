@@ -27,6 +27,41 @@ std::vector<std::string> material_presets() {
 }
 
 namespace {
+
+// Plausible ranges beyond model::validate's signs: a value outside them is a typo or a unit
+// slip, and extreme values (sigma2 = 1e300) only produce NaN deep inside a run.
+void check_material_ranges(const model::Material& m, const std::string& where) {
+  auto range = [&](const char* key, double v, double lo, double hi, const char* unit) {
+    if (!(v >= lo && v <= hi)) {
+      std::ostringstream msg;
+      msg << where << ": " << key << ": " << v << " is outside the accepted range [" << lo << ", " << hi << "]" << unit;
+      throw InputError(msg.str());
+    }
+  };
+  const std::string& n = m.name;
+  if (n.empty() || n.size() > 64) throw InputError(where + ": name: must have 1 to 64 characters");
+  for (char ch : n) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (u < 0x20 || u == 0x7f || ch == '/' || ch == '\\') {
+      throw InputError(where + ": name: '" + n + "' may not contain '/', '\\' or control characters");
+    }
+  }
+  if (n[0] == '.' || n[0] == ' ') throw InputError(where + ": name: '" + n + "' may not start with '.' or a space");
+  range("gamma", m.gamma, 1e-3, 100, "");
+  range("sigma2", m.sigma2, 1e-4, 10, "");
+  range("b_prime", m.b_prime, 1e-6, 100, "");
+  range("E_inf", m.E_inf, 1e-6, 1e7, " J/kg");
+  range("d0", m.d0, 1e-6, 10, " m");
+  range("phi", m.phi, -10, 10, "");
+  range("emax_ratio", m.emax_ratio, 1 + 1e-9, 1e6, "");
+  range("density", m.density, 10, 1e5, " kg/m^3");
+  range("youngs_modulus", m.youngs_modulus, 1e3, 1e13, " Pa");
+  for (size_t i = 0; i < m.alpha.size(); ++i) {
+    range("alpha", m.alpha[i], 1e-6, 1e4, "");
+    range("beta", m.beta[i], 1e-6, 1e4, "");
+  }
+}
+
 model::Material read_material(const toml::table& t, const std::string& where) {
   TomlReader r(t, where);
   model::Material m;
@@ -47,11 +82,13 @@ model::Material read_material(const toml::table& t, const std::string& where) {
   m.poisson_ratio = r.number("poisson_ratio");
   r.reject_unknown();
   if (auto err = model::validate(m); !err.empty()) throw InputError(where + ": " + err);
+  check_material_ranges(m, where);
   return m;
 }
 }  // namespace
 
 model::Material parse_material(const std::string& text, const std::string& where) {
+  if (text.size() > kMaxTomlFileBytes) throw InputError(where + ": text too large");
   try {
     return read_material(toml::parse(text, where), where);
   } catch (const toml::parse_error& e) {

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/output_dir.hpp"
 
 namespace breaksim::scene {
 
@@ -112,12 +113,10 @@ void TomlReader::reject_unknown() const {
 }
 
 toml::table parse_toml_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  // Bounded read: a folder, a device such as /dev/zero or a huge file is refused up front.
+  const std::string text = read_file_bounded(path, kMaxTomlFileBytes);
   try {
-    return toml::parse(ss.str(), path);
+    return toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     std::ostringstream msg;
     msg << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();

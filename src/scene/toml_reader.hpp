@@ -44,7 +44,11 @@ private:
   std::set<std::string> used_;
 };
 
-/// Parses TOML text; throws InputError with the file name, line and column on a syntax error.
+/// Largest TOML file read (unit: bytes).
+inline constexpr std::size_t kMaxTomlFileBytes = 1 << 20;
+
+/// Reads (at most kMaxTomlFileBytes of a regular file) and parses a TOML file; throws
+/// InputError with the file name, line and column on a syntax error.
 toml::table parse_toml_file(const std::string& path);
 
 }  // namespace breaksim::scene
