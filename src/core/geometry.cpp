@@ -90,15 +90,77 @@ bool extents_below(const ConvexPolyhedron& p, const Mat3& R, double limit, Vec3&
 }
 }  // namespace
 
+// Faces whose normal and edges give candidate boxes: all of them up to kMaxBoxFaces, else the
+// kMaxBoxFaces largest (areas rounded to 1e-9 of the largest, so that rounding after a rotation
+// does not reorder them), so that a 200k-vertex hull costs a few candidates, not 10^6.
+constexpr size_t kMaxBoxFaces = 64;
+std::vector<size_t> box_faces(const ConvexPolyhedron& p) {
+  std::vector<size_t> idx(p.faces.size());
+  for (size_t f = 0; f < idx.size(); ++f) idx[f] = f;
+  if (idx.size() <= kMaxBoxFaces) return idx;
+  std::vector<double> area(p.faces.size());
+  double amax = 0;
+  for (size_t f = 0; f < p.faces.size(); ++f) {
+    Vec3 nn = Vec3::Zero();
+    const auto& face = p.faces[f];
+    for (size_t k = 0; k < face.size(); ++k) nn += p.vertices[face[k]].cross(p.vertices[face[(k + 1) % face.size()]]);
+    area[f] = 0.5 * nn.norm();
+    amax = std::max(amax, area[f]);
+  }
+  for (double& a : area) a = std::round(a / (amax * 1e-9));
+  std::stable_sort(idx.begin(), idx.end(), [&](size_t x, size_t y) { return area[x] > area[y]; });
+  idx.resize(kMaxBoxFaces);
+  return idx;
+}
+
 Vec3 principal_box_extents(const ConvexPolyhedron& p) {
   // Candidate boxes: the principal frame of inertia, and every frame with one axis along a face
   // normal and one along an edge of that face. The smallest of them is the body's box (exact for
   // boxes and cubes, whose isotropic inertia leaves the principal axes arbitrary).
+  //
+  // Equal principal moments leave the principal axes arbitrary (set by rounding), so that box
+  // would depend on the body's orientation: with two equal moments the candidates are the unique
+  // axis with each edge direction projected normal to it; with three, the principal box is
+  // left out. Every candidate then depends on the shape only, never on its orientation.
   const MassProperties mp = mass_properties(p);
-  Mat3 best_R = principal_frame(mp.inertia_per_density).axes;
-  Vec3 best = extents_in(p, best_R);
-  double best_volume = best.prod();
-  for (size_t f = 0; f < p.faces.size(); ++f) {
+  const PrincipalFrame pf = principal_frame(mp.inertia_per_density);
+  const Vec3 I = pf.moments;
+  const double tol = 1e-9 * std::max({std::abs(I[0]), std::abs(I[1]), std::abs(I[2]), 1e-300});
+  const bool e01 = std::abs(I[0] - I[1]) <= tol, e12 = std::abs(I[1] - I[2]) <= tol, e02 = std::abs(I[0] - I[2]) <= tol;
+  Mat3 best_R = Mat3::Identity();
+  Vec3 best = Vec3::Constant(INFINITY);
+  double best_volume = INFINITY;
+  auto candidate = [&](const Mat3& R) {
+    Vec3 x;
+    if (extents_below(p, R, best_volume * (1 - 1e-12), x)) {
+      best_volume = x.prod();
+      best = x;
+      best_R = R;
+    }
+  };
+  if (!e01 && !e12 && !e02) {
+    best_R = pf.axes;
+    best = extents_in(p, best_R);
+    best_volume = best.prod();
+  } else if (!(e01 && e12)) {
+    const int unique = e12 ? 0 : (e02 ? 1 : 2);
+    const Vec3 a = pf.axes.col(unique).normalized();
+    for (size_t f : box_faces(p)) {
+      const auto& face = p.faces[f];
+      for (size_t k = 0; k < face.size(); ++k) {
+        Vec3 e = p.vertices[face[(k + 1) % face.size()]] - p.vertices[face[k]];
+        e -= e.dot(a) * a;
+        if (!(e.norm() > 1e-9 * (p.vertices[face[k]].norm() + 1e-300))) continue;
+        e.normalize();
+        Mat3 R;
+        R.col(0) = a;
+        R.col(1) = e;
+        R.col(2) = a.cross(e);
+        candidate(R);
+      }
+    }
+  }
+  for (size_t f : box_faces(p)) {
     Vec3 n;
     double d;
     face_plane(p, f, n, d);
@@ -172,37 +234,92 @@ void bounds(const ConvexPolyhedron& p, Vec3& lo, Vec3& hi) {
 }
 
 std::string check_convex_polyhedron(const ConvexPolyhedron& p, double tol) {
-  std::ostringstream why;
+  // O(E log E): edges sorted, not a faces x vertices scan (a 200k-vertex mesh is checked in
+  // well under a second). A closed, consistently oriented, connected surface that is convex at
+  // every edge and every vertex bounds a convex body (van Heijenoort's theorem), so local
+  // tests suffice.
   if (p.vertices.size() < 4) return "fewer than 4 vertices";
   if (p.faces.size() < 4) return "fewer than 4 faces";
   for (const Vec3& v : p.vertices) {
     if (!v.allFinite()) return "a vertex is not finite";
   }
-  std::map<std::pair<int, int>, int> edges;
   const int nv = static_cast<int>(p.vertices.size());
-  for (const auto& face : p.faces) {
+  struct Edge {
+    int a, b, face;
+  };
+  std::vector<Edge> edges;
+  for (size_t f = 0; f < p.faces.size(); ++f) {
+    const auto& face = p.faces[f];
     if (face.size() < 3) return "a face has fewer than 3 vertices";
     for (size_t k = 0; k < face.size(); ++k) {
       const int a = face[k], b = face[(k + 1) % face.size()];
       if (a < 0 || a >= nv || b < 0 || b >= nv) return "a face index is out of range";
-      if (++edges[{a, b}] > 1) return "an edge is used twice in the same direction (faces not consistently oriented)";
+      if (a == b) return "a face repeats a vertex";
+      edges.push_back({a, b, static_cast<int>(f)});
     }
   }
-  for (const auto& [e, count] : edges) {
-    if (!edges.count({e.second, e.first})) return "the surface is open (an edge belongs to one face only)";
+  auto less = [](const Edge& x, const Edge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; };
+  std::sort(edges.begin(), edges.end(), less);
+  for (size_t i = 1; i < edges.size(); ++i) {
+    if (edges[i].a == edges[i - 1].a && edges[i].b == edges[i - 1].b) {
+      return "an edge is used twice in the same direction (faces not consistently oriented)";
+    }
+  }
+  // Twin of each directed edge; faces joined through twins (union-find) must be one surface.
+  std::vector<int> twin_face(edges.size());
+  std::vector<int> parent(p.faces.size());
+  for (size_t f = 0; f < parent.size(); ++f) parent[f] = static_cast<int>(f);
+  auto root = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (size_t i = 0; i < edges.size(); ++i) {
+    const Edge key{edges[i].b, edges[i].a, 0};
+    auto it = std::lower_bound(edges.begin(), edges.end(), key, less);
+    if (it == edges.end() || it->a != key.a || it->b != key.b) {
+      return "the surface is open (an edge belongs to one face only)";
+    }
+    twin_face[i] = it->face;
+    parent[root(edges[i].face)] = root(it->face);
+  }
+  for (size_t f = 1; f < p.faces.size(); ++f) {
+    if (root(static_cast<int>(f)) != root(0)) return "the surface has more than one part";
   }
   const MassProperties mp = mass_properties(p);
   Vec3 lo, hi;
   bounds(p, lo, hi);
   const double size = (hi - lo).maxCoeff();
   if (!(mp.volume > 1e-12 * size * size * size)) return "zero or negative volume";
+  std::vector<Vec3> normal(p.faces.size());
+  std::vector<double> offset(p.faces.size());
   for (size_t f = 0; f < p.faces.size(); ++f) {
-    Vec3 n;
-    double d;
-    face_plane(p, f, n, d);
-    for (const Vec3& v : p.vertices) {
-      if (n.dot(v) - d > tol * size) return "not convex (a vertex lies outside a face plane)";
+    face_plane(p, f, normal[f], offset[f]);
+    if (!normal[f].allFinite()) return "a face has zero area";
+    for (int i : p.faces[f]) {
+      if (std::abs(normal[f].dot(p.vertices[i]) - offset[f]) > tol * size) return "a face is not planar";
     }
+  }
+  for (size_t i = 0; i < edges.size(); ++i) {
+    const int f = edges[i].face, g = twin_face[i];
+    for (int k : p.faces[g]) {
+      if (normal[f].dot(p.vertices[k]) - offset[f] > tol * size) {
+        return "not convex (a vertex lies outside a face plane)";
+      }
+    }
+  }
+  // Convex at every vertex: the face angles around it sum to at most 2 pi (a star wrapping
+  // around twice has convex edges but not a convex vertex).
+  std::vector<double> angle(p.vertices.size(), 0.0);
+  for (const auto& face : p.faces) {
+    for (size_t k = 0; k < face.size(); ++k) {
+      const Vec3& v = p.vertices[face[k]];
+      const Vec3 u = p.vertices[face[(k + face.size() - 1) % face.size()]] - v;
+      const Vec3 w = p.vertices[face[(k + 1) % face.size()]] - v;
+      angle[face[k]] += std::atan2(u.cross(w).norm(), u.dot(w));
+    }
+  }
+  for (double a : angle) {
+    if (a > 2 * M_PI * (1 + 1e-6)) return "not convex (the faces around a vertex wrap more than once)";
   }
   return {};
 }

@@ -40,6 +40,8 @@ PrincipalFrame principal_frame(const Mat3& inertia);
 /// Extents (unit: m), sorted descending, of the body's box: the smallest-volume box among the
 /// box aligned with the principal axes of inertia and the boxes aligned with a face normal and
 /// one edge of that face (an approximation of the minimal bounding box, exact for boxes).
+/// Independent of the body's orientation: equal principal moments (arbitrary axes) are replaced
+/// by intrinsic candidates; above 64 faces only the 64 largest give candidates.
 Vec3 principal_box_extents(const ConvexPolyhedron& p);
 
 /// The project's one definition of particle size ("sieve size", unit: m): the second-largest
@@ -56,8 +58,10 @@ ConvexPolyhedron transformed(const ConvexPolyhedron& p, const Mat3& R, const Vec
 ConvexPolyhedron scaled(const ConvexPolyhedron& p, double s);
 
 /// Checks that p is a valid closed convex polyhedron: >= 4 vertices, >= 4 faces, every index in
-/// range, every edge shared by exactly two faces with opposite orientation, positive volume, and
-/// every vertex on or behind every face plane (relative tolerance `tol` of the size).
+/// range, every edge shared by exactly two faces with opposite orientation, one connected
+/// surface, positive volume, planar faces, and convex at every edge (the neighbour face's
+/// vertices on or behind the face plane) and vertex (relative tolerance `tol` of the size).
+/// O(E log E) in the number of edges.
 /// Returns an empty string when valid, otherwise what is wrong.
 std::string check_convex_polyhedron(const ConvexPolyhedron& p, double tol = 1e-9);
 
