@@ -30,9 +30,13 @@ struct DropOptions {
   bool quiet = false, force = false, allow_long = false;
   // Which options were given (CLI11 fills these after parsing).
   CLI::Option *count_opt = nullptr, *seed_opt = nullptr, *probability_opt = nullptr, *vtk_interval_opt = nullptr;
+  std::vector<CLI::Option*> path_opts;  // --scene, --out, --vtk, --frames, --video, --shape, --material
 };
 
 int run(const DropOptions& o) {
+  for (CLI::Option* opt : o.path_opts) {
+    if (opt->count() && opt->as<std::string>().empty()) throw InputError(opt->get_name() + ": empty path");
+  }
   scene::DropScene sc = o.scene.empty() ? scene::default_drop_scene() : scene::load_drop_scene(o.scene);
   if (!o.material.empty()) sc.spec.material = scene::load_material(o.material);
   if (!o.size.empty()) {
@@ -101,9 +105,6 @@ int run(const DropOptions& o) {
     }
     if (sc.camera_fov > 0) rs.fov_y = sc.camera_fov;
     render::validate(rs);
-    if (!o.video.empty() && render::find_on_path("ffmpeg").empty()) {
-      throw EnvironmentError("--video: ffmpeg is not installed (apt-get install ffmpeg); the frames alone need no ffmpeg");
-    }
   } else if (!o.video.empty()) {
     throw InputError("--video needs --frames DIR");
   }
@@ -133,6 +134,9 @@ int run(const DropOptions& o) {
   std::filesystem::path video;
   if (!o.video.empty()) video = check_output_file(o.video, o.force, "--video");
   if (frames) render::check_writable_folder(frames->staging());
+  if (!video.empty() && render::find_on_path("ffmpeg").empty()) {
+    throw EnvironmentError("--video: ffmpeg is not installed (apt-get install ffmpeg); the frames alone need no ffmpeg");
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
   const bool tty = isatty(STDERR_FILENO) && !o.quiet;
@@ -170,14 +174,20 @@ int run(const DropOptions& o) {
 void add_drop_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<DropOptions>();
   CLI::App* c = app.add_subcommand("drop", "Simulate a drop test (scene file or the built-in default)");
-  c->add_option("--scene", o->scene, "Scene file (TOML); default: the paper's copper ore at P0 = 50 %");
-  c->add_option("--out", o->out, "Output folder (default from the scene: results/drop)");
-  c->add_option("--threads", o->threads, "Worker threads (default: all cores)")->check(CLI::Range(0LL, 1024LL));
-  o->seed_opt = c->add_option("--seed", o->seed, "Random seed, 0 .. 2^63-1")->check(CLI::Range(0LL, kMaxSeed));
-  o->count_opt = c->add_option("--count", o->count, "Number of particles, 1 .. 100000")->check(CLI::Range(1LL, 100000LL));
-  c->add_option("--material", o->material, "Material preset or .toml path");
+  // Path options: given explicitly as '' is an error, not the default.
+  auto path_option = [&](const std::string& name, std::string& var, const std::string& help) {
+    CLI::Option* opt = c->add_option(name, var, help);
+    o->path_opts.push_back(opt);
+    return opt;
+  };
+  path_option("--scene", o->scene, "Scene file (TOML); default: the paper's copper ore at P0 = 50 %");
+  path_option("--out", o->out, "Output folder (default from the scene: results/drop)");
+  c->add_option("--threads", o->threads, "Worker threads (default: all cores)")->check(integer_in(0, 1024));
+  o->seed_opt = c->add_option("--seed", o->seed, "Random seed, 0 .. 2^63-1")->check(integer_in(0, kMaxSeed));
+  o->count_opt = c->add_option("--count", o->count, "Number of particles, 1 .. 100000")->check(integer_in(1, 100000));
+  path_option("--material", o->material, "Material preset or .toml path");
   c->add_option("--size", o->size, "Particle size (e.g. 5.47mm)");
-  c->add_option("--shape", o->shape, "ore, cube, sphere or a mesh file (OBJ/STL/PLY)");
+  path_option("--shape", o->shape, "ore, cube, sphere or a mesh file (OBJ/STL/PLY)");
   c->add_option("--energy", o->energy, "Nominal specific impact energy v^2/2 (e.g. 445.3J/kg)");
   c->add_option("--velocity", o->velocity, "Impact velocity (e.g. 29.84m/s)");
   c->add_option("--height", o->height, "Drop height from rest (e.g. 45m)");
@@ -185,14 +195,14 @@ void add_drop_command(CLI::App& app, int& exit_code) {
   c->add_option("--after", o->after, "Follow the bodies this long after the first impact (e.g. 2ms)");
   c->add_option("--time-limit", o->time_limit, "Simulated time limit per drop (e.g. 20ms)");
   c->add_option("--d-min", o->d_min, "Minimum fragment size (e.g. 0.25mm)");
-  c->add_option("--vtk", o->vtk, "Also write VTK snapshots (ParaView) into this folder");
+  path_option("--vtk", o->vtk, "Also write VTK snapshots (ParaView) into this folder");
   o->vtk_interval_opt = c->add_option("--vtk-interval", o->vtk_interval, "Simulated time between VTK snapshots")->capture_default_str();
-  c->add_option("--frames", o->frames, "Write PNG frames (off-screen OpenGL) into this folder");
+  path_option("--frames", o->frames, "Write PNG frames (off-screen OpenGL) into this folder");
   c->add_option("--frame-interval", o->frame_interval, "Simulated time between frames")->capture_default_str();
   c->add_option("--color-by", o->color_by, "Frame colours: parent, generation, size or energy")->capture_default_str();
-  c->add_option("--frame-width", o->frame_width, "Frame width (px)")->check(CLI::Range(16, 8192))->capture_default_str();
-  c->add_option("--frame-height", o->frame_height, "Frame height (px)")->check(CLI::Range(16, 8192))->capture_default_str();
-  c->add_option("--video", o->video, "Assemble the frames into this video with ffmpeg (e.g. out.mp4)");
+  c->add_option("--frame-width", o->frame_width, "Frame width (px)")->check(integer_in(16, 8192))->capture_default_str();
+  c->add_option("--frame-height", o->frame_height, "Frame height (px)")->check(integer_in(16, 8192))->capture_default_str();
+  path_option("--video", o->video, "Assemble the frames into this video with ffmpeg (e.g. out.mp4)");
   c->add_flag("--quiet", o->quiet, "No progress line");
   add_force_flag(c, o->force);
   c->add_flag("--allow-long-run", o->allow_long, "Run even if the estimated step count exceeds the bound");

@@ -275,7 +275,7 @@ void add_fragment_command(CLI::App& app, int& exit_code) {
   c->add_option("--mesh", o->mesh, "Parent shape: ore, cube, sphere or a mesh file (OBJ/STL/PLY)")->capture_default_str();
   c->add_option("--d-min", o->d_min, "Minimum fragment size; smaller cells go to the fines")->capture_default_str();
   c->add_option("--impact", o->impact, "Impact point x,y,z in the parent's frame (unit: m)");
-  c->add_option("--seed", o->seed, "Seed of the random generator, 0 .. 2^63-1")->check(CLI::Range(0LL, kMaxSeed))->capture_default_str();
+  c->add_option("--seed", o->seed, "Seed of the random generator, 0 .. 2^63-1")->check(integer_in(0, kMaxSeed))->capture_default_str();
   c->add_option("--out", o->out, "Output folder (written atomically)")->required();
   add_force_flag(c, o->force);
   c->callback([o, &exit_code] { exit_code = run_fragment(*o); });
@@ -291,7 +291,7 @@ void add_fragment_study_command(CLI::App& app, int& exit_code) {
   c->add_option("--size", o->size, "Parent sieve size L")->capture_default_str();
   c->add_option("--d-min", o->d_min, "Minimum fragment size")->capture_default_str();
   c->add_option("--mesh", o->mesh, "Parent shape")->capture_default_str();
-  c->add_option("--seeds", o->seeds, "Seeds per case (1..n)")->check(CLI::Range(1, 100000))->capture_default_str();
+  c->add_option("--seeds", o->seeds, "Seeds per case (1..n)")->check(integer_in(1, 100000))->capture_default_str();
   c->add_option("--shape-passes", o->settings.shape_passes, "Layouts tried per parent")->capture_default_str();
   c->add_option("--correction-rounds", o->settings.correction_rounds, "Size-class corrections per layout")
       ->capture_default_str();

@@ -168,9 +168,9 @@ void add_study_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<StudyOptions>();
   CLI::App* c = app.add_subcommand("study", "Speed against error over a grid of settings (reduced validation)");
   c->add_option("--materials", o->materials, "Comma-separated materials")->capture_default_str();
-  c->add_option("--particles", o->particles, "Particles per energy")->check(CLI::Range(1, 100000))->capture_default_str();
-  c->add_option("--energy-count", o->energy_count, "Energies per material")->check(CLI::Range(1, 1000))->capture_default_str();
-  c->add_option("--seed", o->seed, "Random seed, 0 .. 2^63-1")->check(CLI::Range(0LL, kMaxSeed))->capture_default_str();
+  c->add_option("--particles", o->particles, "Particles per energy")->check(integer_in(1, 100000))->capture_default_str();
+  c->add_option("--energy-count", o->energy_count, "Energies per material")->check(integer_in(1, 1000))->capture_default_str();
+  c->add_option("--seed", o->seed, "Random seed, 0 .. 2^63-1")->check(integer_in(0, kMaxSeed))->capture_default_str();
   c->add_option("--out", o->out, "Output folder")->capture_default_str();
   add_force_flag(c, o->force);
   c->callback([o, &exit_code] { exit_code = run(*o); });

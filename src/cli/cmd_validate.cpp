@@ -211,10 +211,10 @@ std::string table_csv(const MaterialResult& res) {
 
 // Repeated impacts at fixed fractions of E50 until breakage, against the damage law.
 int run_repeated(const ValidateOptions& o, const std::vector<model::Material>& mats, scene::DropScene base) {
-  StagedDir out(o.out, "validate-repeated", o.force);
   std::vector<double> fractions = parse_quantity_list(o.fractions, Dimension::Dimensionless, "--fractions");
   for (double f : fractions)
     if (!(f > 0 && f < 1)) throw InputError("--fractions: each must be in (0, 1)");
+  StagedDir out(o.out, "validate-repeated", o.force);
   nlohmann::ordered_json j;
   j["mode"] = "repeated";
   std::ostringstream csv;
@@ -317,7 +317,6 @@ int run(const ValidateOptions& o) {
   }
   if (o.repeated) return run_repeated(o, mats, base);
 
-  StagedDir out(o.out, "validate", o.force);  // validated before any simulation
   std::vector<std::vector<double>> energies;
   int total = 0;
   for (const model::Material& m : mats) {
@@ -333,6 +332,7 @@ int run(const ValidateOptions& o) {
     }
     total += static_cast<int>(energies.back().size()) * o.particles;
   }
+  StagedDir out(o.out, "validate", o.force);  // validated before any simulation
   Progress bar(total);
   int done_before = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -386,11 +386,11 @@ void add_validate_command(CLI::App& app, int& exit_code) {
   c->add_option("--materials", o->materials, "Comma-separated materials")->capture_default_str();
   c->add_option("--energies", o->energies, "Comma-separated nominal energies (J/kg) instead of the 16 of the paper");
   c->add_option("--energy-count", o->energy_count, "Number of energies spanning P0 = 0.1 % .. 99.99 %")
-      ->check(CLI::Range(1, 1000))->capture_default_str();
-  c->add_option("--particles", o->particles, "Particles per energy")->check(CLI::Range(1, 100000))->capture_default_str();
+      ->check(integer_in(1, 1000))->capture_default_str();
+  c->add_option("--particles", o->particles, "Particles per energy")->check(integer_in(1, 100000))->capture_default_str();
   c->add_option("--scene", o->scene, "Scene file for shape, size and settings");
-  c->add_option("--threads", o->threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
-  c->add_option("--seed", o->seed, "Random seed, 0 .. 2^63-1")->check(CLI::Range(0LL, kMaxSeed))->capture_default_str();
+  c->add_option("--threads", o->threads, "Worker threads (default: all cores)")->check(integer_in(0, 1024));
+  c->add_option("--seed", o->seed, "Random seed, 0 .. 2^63-1")->check(integer_in(0, kMaxSeed))->capture_default_str();
   c->add_option("--out", o->out, "Output folder")->capture_default_str();
   c->add_flag("--follow", o->follow, "Follow the progeny until it comes to rest (slower) instead of collecting it as spawned");
   c->add_option("--contact-energy", o->contact_energy,
@@ -398,7 +398,7 @@ void add_validate_command(CLI::App& app, int& exit_code) {
   c->add_flag("--repeated", o->repeated, "Repeated impacts at fixed fractions of E50 until breakage");
   c->add_option("--fractions", o->fractions, "With --repeated: fractions of E50")->capture_default_str();
   c->add_option("--max-impacts", o->max_impacts, "With --repeated: impacts before giving up")
-      ->check(CLI::Range(1, 100000))->capture_default_str();
+      ->check(integer_in(1, 100000))->capture_default_str();
   add_force_flag(c, o->force);
   c->callback([o, &exit_code] { exit_code = run(*o); });
 }

@@ -28,6 +28,19 @@ int main(int argc, char** argv) {
   breaksim::cli::add_validate_command(app, exit_code);
   breaksim::cli::add_study_command(app, exit_code);
   breaksim::cli::add_render_demo_command(app, exit_code);
+  // An unknown command word: say so (CLI11 would only say that a subcommand is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "breaksim: unknown command '" << argv[1] << "' (commands: " << names << ")\n";
+      return breaksim::cli::kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

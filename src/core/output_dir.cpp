@@ -189,11 +189,30 @@ StagedDir::StagedDir(const fs::path& target, const std::string& kind, bool force
       throw InputError(shown + ": exists and " + found + "; choose a new folder or add --force to replace it");
     }
   }
-  fs::create_directories(parent, ec);
-  if (ec) throw InputError(shown + ": cannot create the parent folder (" + ec.message() + ")");
-  if (!fs::is_directory(parent, ec)) throw InputError(shown + ": the parent is not a folder");
+  // Create the missing parents one by one, remembering them: a run that fails removes them.
+  {
+    std::vector<fs::path> missing;
+    for (fs::path q = parent; !q.empty() && !fs::exists(fs::symlink_status(q, ec)); q = q.parent_path()) {
+      missing.push_back(q);
+      if (q == q.root_path()) break;
+    }
+    for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+      if (!fs::create_directory(*it, ec) || ec) {
+        remove_created();
+        throw InputError(shown + ": cannot create the parent folder " + it->string() + " (" +
+                         (ec ? ec.message() : std::string("failed")) + ")");
+      }
+      created_.push_back(*it);
+    }
+  }
+  if (!fs::is_directory(parent, ec)) {
+    remove_created();
+    throw InputError(shown + ": the parent is not a folder");
+  }
   if (::access(parent.c_str(), W_OK) != 0) {
-    throw InputError(shown + ": the parent folder is not writable (" + std::strerror(errno) + ")");
+    const std::string why = std::strerror(errno);
+    remove_created();
+    throw InputError(shown + ": the parent folder is not writable (" + why + ")");
   }
   remove_stale_staging(target_);
   staging_ = parent / ("." + target_.filename().string() + ".tmp-" + std::to_string(::getpid()));
@@ -201,6 +220,7 @@ StagedDir::StagedDir(const fs::path& target, const std::string& kind, bool force
   register_staging(staging_);
   if (!fs::create_directory(staging_, ec) || ec) {
     unregister_staging(staging_);
+    remove_created();
     throw InputError(shown + ": cannot write here (" + (ec ? ec.message() : std::string("exists")) + ")");
   }
   std::ofstream m(staging_ / kOutputMarker);
@@ -209,6 +229,7 @@ StagedDir::StagedDir(const fs::path& target, const std::string& kind, bool force
   if (!m) {
     fs::remove_all(staging_, ec);
     unregister_staging(staging_);
+    remove_created();
     throw InputError(shown + ": cannot write here");
   }
 }
@@ -217,8 +238,15 @@ StagedDir::~StagedDir() {
   if (!committed_) {
     std::error_code ec;
     fs::remove_all(staging_, ec);
+    remove_created();
   }
   unregister_staging(staging_);
+}
+
+void StagedDir::remove_created() {
+  std::error_code ec;
+  for (auto it = created_.rbegin(); it != created_.rend(); ++it) fs::remove(*it, ec);  // only if empty
+  created_.clear();
 }
 
 fs::path StagedDir::file(const std::string& name) const {
@@ -267,12 +295,11 @@ fs::path check_output_file(const fs::path& path, bool force, const std::string& 
   if (fs::exists(st) && !force) {
     throw InputError(what + ": " + path.string() + " exists; choose a new name or add --force to replace it");
   }
-  fs::create_directories(p.parent_path(), ec);
-  if (ec || !fs::is_directory(p.parent_path(), ec)) {
-    throw InputError(what + ": " + path.string() + ": cannot create the parent folder");
-  }
-  if (::access(p.parent_path().c_str(), W_OK) != 0) {
-    throw InputError(what + ": " + path.string() + ": the folder is not writable (" + std::strerror(errno) + ")");
+  fs::path q = p.parent_path();
+  while (!fs::exists(fs::symlink_status(q, ec)) && q != q.root_path()) q = q.parent_path();
+  if (!fs::is_directory(q, ec)) throw InputError(what + ": " + path.string() + ": " + q.string() + " is not a folder");
+  if (::access(q.c_str(), W_OK) != 0) {
+    throw InputError(what + ": " + path.string() + ": " + q.string() + " is not writable (" + std::strerror(errno) + ")");
   }
   return p;
 }

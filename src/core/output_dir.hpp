@@ -64,13 +64,16 @@ public:
   void commit();
 
 private:
+  void remove_created();
   std::filesystem::path target_, staging_;
   std::string kind_, what_;
+  std::vector<std::filesystem::path> created_;  // parent folders this object created (outermost first)
   bool committed_ = false;
 };
 
-/// Checks a single output file (e.g. `--video`) before any work: parent creatable and
-/// writable, not a folder, and not an existing file unless `force`. Returns its normalised path.
+/// Checks a single output file (e.g. `--video`) before any work, creating nothing: the nearest
+/// existing ancestor is a writable folder, the path is not a folder, and not an existing file
+/// unless `force`. Returns its normalised path.
 std::filesystem::path check_output_file(const std::filesystem::path& path, bool force, const std::string& what);
 
 /// Writes `text` to `path` through a temporary file and a rename. Throws EnvironmentError on

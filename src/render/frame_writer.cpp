@@ -8,6 +8,7 @@
 #include <fcntl.h>
 #include <mutex>
 #include <regex>
+#include <csignal>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <thread>
@@ -172,10 +173,12 @@ fs::path find_on_path(const std::string& program) {
 void assemble_video(const fs::path& dir, const fs::path& out, double fps) {
   const fs::path ffmpeg = find_on_path("ffmpeg");
   if (ffmpeg.empty())
-    throw InputError("ffmpeg is not installed (not found on PATH): cannot assemble " + out.string() +
+    throw EnvironmentError("ffmpeg is not installed (not found on PATH): cannot assemble " + out.string() +
                      "; the frames are in " + dir.string() + " (install it with: apt-get install ffmpeg)");
   if (!(fps > 0 && fps <= 1000)) throw InputError("assemble_video: fps must be in (0, 1000]");
   if (!fs::exists(dir / frame_file_name(1))) throw InputError("assemble_video: no " + (dir / frame_file_name(1)).string());
+  std::error_code mk;
+  fs::create_directories(out.parent_path(), mk);  // checked before the run (check_output_file)
   const fs::path tmp = out.parent_path() / ("." + out.stem().string() + ".tmp-" + std::to_string(::getpid()) + out.extension().string());
   const std::string rate = std::to_string(fps), pattern = (dir / "frame_%06d.png").string();
   std::vector<std::string> args = {ffmpeg.string(), "-y", "-loglevel", "error", "-framerate", rate, "-i", pattern,
@@ -185,17 +188,26 @@ void assemble_video(const fs::path& dir, const fs::path& out, double fps) {
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   pid_t pid = 0;
-  if (posix_spawn(&pid, ffmpeg.c_str(), nullptr, nullptr, argv.data(), environ) != 0)
-    throw InputError("assemble_video: cannot start " + ffmpeg.string());
+  // ffmpeg gets an empty signal mask: the caller may block SIGINT/SIGTERM for its cleanup thread.
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t none;
+  sigemptyset(&none);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
+  const int spawned = posix_spawn(&pid, ffmpeg.c_str(), nullptr, &attr, argv.data(), environ);
+  posix_spawnattr_destroy(&attr);
+  if (spawned != 0)
+    throw EnvironmentError("assemble_video: cannot start " + ffmpeg.string());
   int status = 0;
   waitpid(pid, &status, 0);
   std::error_code ec;
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     fs::remove(tmp, ec);
-    throw InputError("assemble_video: ffmpeg failed (exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+    throw EnvironmentError("assemble_video: ffmpeg failed (exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
   }
   fs::rename(tmp, out, ec);
-  if (ec) throw InputError(out.string() + ": cannot rename into place (" + ec.message() + ")");
+  if (ec) throw EnvironmentError(out.string() + ": cannot rename into place (" + ec.message() + ")");
 }
 
 }  // namespace breaksim::render

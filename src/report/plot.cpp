@@ -275,7 +275,7 @@ public:
   StreamGuard() {
     plgstrm(&previous_);
     plmkstrm(&stream_);
-    if (stream_ < 0) throw InputError("PLplot: cannot create a new plot stream");
+    if (stream_ < 0) throw EnvironmentError("PLplot: cannot create a new plot stream");
   }
   ~StreamGuard() { end(); }
   void end() {
@@ -334,7 +334,7 @@ void render(const std::vector<Chart>& charts, int rows, int cols, const std::str
 
   std::lock_guard<std::mutex> lock(plplot_mutex());
   if (!driver_available()) {
-    throw InputError(path + ": the PLplot driver \"" + kDriver +
+    throw EnvironmentError(path + ": the PLplot driver \"" + kDriver +
                      "\" is not installed (apt-get install plplot-driver-cairo, or run scripts/setup.sh)");
   }
 
@@ -373,7 +373,7 @@ void render(const std::vector<Chart>& charts, int rows, int cols, const std::str
     stream.end();  // writes and closes the file
   }
 
-  if (!looks_like_png(tmp.path())) throw InputError(path + ": PLplot did not write a complete PNG (disk full?)");
+  if (!looks_like_png(tmp.path())) throw EnvironmentError(path + ": PLplot did not write a complete PNG (disk full?)");
   fs::rename(tmp.path(), target, ec);
   if (ec) throw InputError(path + ": cannot rename into place (" + ec.message() + ")");
   tmp.release();

@@ -178,6 +178,12 @@ void validate_run(const sim::DropSpec& spec, const std::string& where) {
   if (!(spec.size > 0) || !(spec.size <= 1.0)) throw InputError(where + ": size must be in (0, 1 m]");
   if (!(spec.time_limit > 0) || !std::isfinite(spec.time_limit)) throw InputError(where + ": time_limit must be positive");
   if (!(spec.after >= 0) || !std::isfinite(spec.after)) throw InputError(where + ": after must be >= 0");
+  if (spec.after > spec.time_limit) {
+    std::ostringstream m;
+    m << where << ": after (" << spec.after << " s) exceeds time_limit (" << spec.time_limit
+      << " s): the run would end at time_limit; raise time_limit or shorten after";
+    throw InputError(m.str());
+  }
 }
 
 double estimated_steps(const sim::DropSpec& spec) {

@@ -4,7 +4,11 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <unistd.h>
 #include <map>
 
 #include "core/error.hpp"
@@ -14,11 +18,31 @@
 namespace breaksim::scene {
 
 LoadedShape load_mesh(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path + ": mesh file not found");
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto st = fs::status(path, ec);
+  if (!fs::exists(st)) throw InputError(path + ": mesh file not found");
+  if (fs::is_directory(st)) throw InputError(path + ": is a folder, not a mesh file");
+  if (!fs::is_regular_file(st)) throw InputError(path + ": not a regular file (a device or pipe)");
+  std::string ext = fs::path(path).extension().string();
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (ext != ".obj" && ext != ".stl" && ext != ".ply") {
+    throw InputError(path + ": unsupported mesh format '" + ext + "' (give an .obj, .stl or .ply file)");
+  }
+  const auto bytes = fs::file_size(path, ec);
+  if (ec) throw InputError(path + ": cannot read (" + ec.message() + ")");
+  if (bytes == 0) throw InputError(path + ": the mesh file is empty");
+  if (bytes > kMaxMeshBytes) {
+    throw InputError(path + ": mesh file too large (" + std::to_string(bytes) + " bytes; the limit is " +
+                     std::to_string(kMaxMeshBytes) + ")");
+  }
+  if (::access(path.c_str(), R_OK) != 0) throw InputError(path + ": cannot read (" + std::strerror(errno) + ")");
   Assimp::Importer importer;
   const aiScene* sc = importer.ReadFile(path, aiProcess_JoinIdenticalVertices | aiProcess_Triangulate);
   if (!sc || !sc->mRootNode || sc->mNumMeshes == 0) {
-    throw InputError(path + ": cannot read mesh (" + std::string(importer.GetErrorString()) + ")");
+    std::string why = importer.GetErrorString();
+    if (why.empty()) why = "no faces found: not a valid " + ext.substr(1) + " mesh";
+    throw InputError(path + ": cannot read the mesh (" + why + ")");
   }
   ConvexPolyhedron surface;
   for (unsigned m = 0; m < sc->mNumMeshes; ++m) {
@@ -36,6 +60,9 @@ LoadedShape load_mesh(const std::string& path) {
     }
   }
   if (surface.faces.size() < 4) throw InputError(path + ": mesh has fewer than 4 faces");
+  for (const Vec3& v : surface.vertices) {
+    if (!v.allFinite()) throw InputError(path + ": a vertex coordinate is not finite");
+  }
   // STL stores unshared vertices: merge equal positions so that edges can be matched.
   std::map<std::tuple<double, double, double>, int> index;
   std::vector<int> remap(surface.vertices.size());
@@ -50,10 +77,11 @@ LoadedShape load_mesh(const std::string& path) {
   surface.vertices = unique;
 
   const std::string why = check_convex_polyhedron(surface, 1e-6);
-  if (why.find("open") != std::string::npos || why.find("orient") != std::string::npos) {
+  if (why.find("open") != std::string::npos || why.find("orient") != std::string::npos ||
+      why.find("index") != std::string::npos || why.find("repeats") != std::string::npos) {
     throw InputError(path + ": mesh is not a closed surface (" + why + ")");
   }
-  if (why.find("volume") != std::string::npos) throw InputError(path + ": mesh has zero volume");
+  if (why.find("volume") != std::string::npos) throw InputError(path + ": mesh has zero volume (or its faces point inwards)");
   LoadedShape out;
   if (!why.empty()) out.warning = path + ": mesh is not convex; using its convex hull";
   out.shape = sim::convex_hull(surface.vertices);

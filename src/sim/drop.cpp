@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <mutex>
 #include <thread>
 
@@ -139,6 +140,7 @@ DropResult run_drop(const DropSpec& spec, int threads, const std::function<void(
   std::atomic<int> next{0}, done{0};
   std::mutex error_mutex;
   std::string error;
+  std::exception_ptr first_error;  // rethrown with its type (InputError: exit 2, bad_alloc, ...)
   auto worker = [&] {
     for (int i = next++; i < spec.count; i = next++) {
       try {
@@ -147,7 +149,10 @@ DropResult run_drop(const DropSpec& spec, int threads, const std::function<void(
                                        &timings[k], &created[k], &mass_err[k]);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mutex);
-        if (error.empty()) error = "drop " + std::to_string(i) + ": " + e.what();
+        if (error.empty()) {
+          error = "drop " + std::to_string(i) + ": " + e.what();
+          first_error = std::current_exception();
+        }
       }
       ++done;
     }
@@ -160,7 +165,17 @@ DropResult run_drop(const DropSpec& spec, int threads, const std::function<void(
   }
   for (auto& th : pool) th.join();
   if (progress) progress(spec.count, spec.count);
-  if (!error.empty()) throw std::runtime_error(error);
+  if (first_error) {
+    try {
+      std::rethrow_exception(first_error);
+    } catch (const InputError&) {
+      throw InputError(error);
+    } catch (const std::bad_alloc&) {
+      throw;
+    } catch (...) {
+      throw std::runtime_error(error);
+    }
+  }
 
   Fnv1a h;
   for (size_t k = 0; k < n; ++k) {

@@ -488,8 +488,10 @@ struct Lane::Impl {
     const double dt = std::min(dt_motion, max_dt);
     if (dt_motion < s.min_time_step) {
       std::ostringstream m;
-      m << "time step " << dt << " s fell below min_time_step at t = " << t << " s";
-      throw std::runtime_error(m.str());
+      m << "settings.min_time_step: the time step " << dt << " s fell below min_time_step (" << s.min_time_step
+        << " s) at t = " << t << " s (a body too fast for its size: lower the energy, or raise max_motion_fraction or "
+        << "lower min_time_step)";
+      throw InputError(m.str());
     }
     for (auto& b : bodies) {
       b->v_pre = b->rb->getLinearVelocity();
@@ -509,8 +511,9 @@ struct Lane::Impl {
       if (!std::isfinite(tf.getOrigin().length2()) || !std::isfinite(b->rb->getLinearVelocity().length2()) ||
           !std::isfinite(b->rb->getAngularVelocity().length2())) {
         std::ostringstream m;
-        m << "the state of body " << b->id << " became NaN at t = " << t << " s";
-        throw std::runtime_error(m.str());
+        m << "the state of body " << b->id << " became NaN at t = " << t << " s (numerically unstable input: check "
+          << "settings.max_time_step, max_motion_fraction, solver settings and the material)";
+        throw InputError(m.str());
       }
     }
     release_separated();

@@ -114,7 +114,7 @@ TEST(FrameWriter, BadSettingsAndSnapshotsAreInputErrors) {
   w.finish();
 }
 
-TEST(FrameWriter, AssembleVideoWithoutFfmpegIsAnInputError) {
+TEST(FrameWriter, AssembleVideoWithoutFfmpegIsAnEnvironmentError) {
   TempDir tmp;
   const char* old = std::getenv("PATH");
   const std::string saved = old ? old : "";
@@ -122,7 +122,7 @@ TEST(FrameWriter, AssembleVideoWithoutFfmpegIsAnInputError) {
   try {
     assemble_video(tmp.path, tmp.path / "out.mp4");
     ADD_FAILURE() << "no error";
-  } catch (const InputError& e) {
+  } catch (const EnvironmentError& e) {
     EXPECT_NE(std::string(e.what()).find("ffmpeg is not installed"), std::string::npos) << e.what();
   }
   ::setenv("PATH", saved.c_str(), 1);
