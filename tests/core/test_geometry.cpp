@@ -2,6 +2,10 @@
 
 #include <Eigen/Geometry>
 
+#include <chrono>
+#include <cmath>
+#include <random>
+
 #include "core/geometry.hpp"
 
 namespace breaksim {
@@ -54,6 +58,71 @@ TEST(Geometry, ConvexityCheck) {
   EXPECT_NE(check_convex_polyhedron(dent), "");
   auto flat = make_box(Vec3(1, 1, 0));
   EXPECT_NE(check_convex_polyhedron(flat), "");
+}
+
+namespace {
+// A closed convex UV ellipsoid: 2 poles + (nlat - 1) rings of nlon vertices, planar quads.
+ConvexPolyhedron uv_ellipsoid(int nlat, int nlon) {
+  ConvexPolyhedron p;
+  p.vertices.emplace_back(0, 0, 1);
+  for (int i = 1; i < nlat; ++i) {
+    const double t = M_PI * i / nlat;
+    for (int j = 0; j < nlon; ++j) {
+      const double f = 2 * M_PI * j / nlon;
+      p.vertices.emplace_back(1.3 * std::sin(t) * std::cos(f), 0.9 * std::sin(t) * std::sin(f), std::cos(t));
+    }
+  }
+  p.vertices.emplace_back(0, 0, -1);
+  auto idx = [&](int i, int j) { return 1 + (i - 1) * nlon + (j % nlon); };
+  const int south = static_cast<int>(p.vertices.size()) - 1;
+  for (int j = 0; j < nlon; ++j) p.faces.push_back({0, idx(1, j), idx(1, j + 1)});
+  for (int i = 1; i < nlat - 1; ++i)
+    for (int j = 0; j < nlon; ++j) p.faces.push_back({idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1)});
+  for (int j = 0; j < nlon; ++j) p.faces.push_back({south, idx(nlat - 1, j + 1), idx(nlat - 1, j)});
+  return p;
+}
+}  // namespace
+
+TEST(Geometry, ConvexityCheckOfA200kVertexMeshIsFast) {
+  const ConvexPolyhedron p = uv_ellipsoid(448, 448);  // 200,258 vertices
+  ASSERT_GT(p.vertices.size(), 200000u);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(check_convex_polyhedron(p, 1e-6), "");
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(s, 10.0);  // faces x vertices would be 4e10 operations (minutes)
+  const auto t1 = std::chrono::steady_clock::now();
+  EXPECT_GT(sieve_size(p), 0.0);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count(), 10.0);
+  // A dent: one vertex pushed inwards (its quads are no longer planar, its edges concave).
+  ConvexPolyhedron d = p;
+  d.vertices[1000] *= 0.9;
+  EXPECT_NE(check_convex_polyhedron(d, 1e-6), "");
+}
+
+TEST(Geometry, TwoSeparateBoxesAreNotOneConvexBody) {
+  ConvexPolyhedron a = make_box(Vec3(1, 1, 1)), b = transformed(make_box(Vec3(1, 1, 1)), Mat3::Identity(), Vec3(5, 0, 0));
+  const int n = static_cast<int>(a.vertices.size());
+  a.vertices.insert(a.vertices.end(), b.vertices.begin(), b.vertices.end());
+  for (auto f : b.faces) {
+    for (int& i : f) i += n;
+    a.faces.push_back(f);
+  }
+  EXPECT_NE(check_convex_polyhedron(a), "");
+}
+
+TEST(Geometry, SieveSizeOfACornerTetrahedronDoesNotDependOnOrientation) {
+  // Two equal principal moments: the principal axes are arbitrary, the sieve size must not be.
+  ConvexPolyhedron t;
+  t.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
+  t.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  ASSERT_EQ(check_convex_polyhedron(t), "");
+  const double ref = sieve_size(t);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g;
+  for (int k = 0; k < 50; ++k) {
+    const Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
+    EXPECT_NEAR(sieve_size(transformed(t, q.normalized().toRotationMatrix(), Vec3(0.1, 0.2, 0.3))), ref, 1e-12 * ref) << k;
+  }
 }
 
 }  // namespace breaksim

@@ -338,7 +338,7 @@ TEST_F(PlotTest, CallsFromSeveralThreadsAreSerialised) {
 }
 
 // Without the pngcairo driver (simulated by pointing PLplot at an empty driver folder, in a
-// freshly executed child process) write_png throws InputError naming the Debian package.
+// freshly executed child process) write_png throws EnvironmentError naming the Debian package.
 TEST_F(PlotTest, MissingDriverIsReported) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   const std::string out = file("p.png");
@@ -348,7 +348,7 @@ TEST_F(PlotTest, MissingDriverIsReported) {
         int code = 2;  // 2: no exception
         try {
           write_png(probability_chart(), out);
-        } catch (const InputError& e) {
+        } catch (const EnvironmentError& e) {
           const std::string m = e.what();
           code = m.find("plplot-driver-cairo") != std::string::npos && !fs::exists(out) ? 0 : 1;
         }
