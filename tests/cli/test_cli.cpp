@@ -10,6 +10,7 @@
 #include <cmath>
 #include <string>
 #include <vector>
+#include <csignal>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -311,3 +312,36 @@ TEST(CliDrop, FramesAreWrittenAndAnUnwritableFramesFolderIsReportedFirst) {
   std::filesystem::remove_all(frames);
 }
 }  // namespace
+
+// ---- signals: a run stopped by SIGINT or SIGTERM leaves no staging folder ----
+
+TEST(CliSignals, SigintAndSigtermRemoveTheStagingFolders) {
+  namespace fs = std::filesystem;
+  for (int sig : {SIGTERM, SIGINT}) {
+    const fs::path dir = fs::temp_directory_path() / ("breaksim_sig_" + std::to_string(::getpid()) + "_" + std::to_string(sig));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::setpgid(0, 0);
+      const std::string out = (dir / "out").string(), vtk = (dir / "vtk").string();
+      ::execl(BREAKSIM_EXE, BREAKSIM_EXE, "drop", "--count", "48", "--threads", "1", "--quiet", "--out", out.c_str(), "--vtk",
+              vtk.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    // Wait until the staging folders exist (the run has started), then stop it.
+    bool started = false;
+    for (int k = 0; k < 200 && !started; ++k) {
+      ::usleep(50000);
+      for (const auto& e : fs::directory_iterator(dir)) started = started || e.path().filename().string().find(".tmp-") != std::string::npos;
+    }
+    ASSERT_TRUE(started);
+    ::usleep(300000);
+    ::kill(pid, sig);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == sig) << status;
+    EXPECT_TRUE(fs::is_empty(dir)) << "signal " << sig << ": " << fs::directory_iterator(dir)->path();
+    fs::remove_all(dir);
+  }
+}
