@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <unistd.h>
 #include <map>
 
@@ -16,6 +17,35 @@
 #include "sim/convex_hull.hpp"
 
 namespace breaksim::scene {
+
+namespace {
+
+// Assimp 5.2's PLY reader loops for ever on a header it cannot parse (found by the fuzzer:
+// a misspelt "property" line), so the header is checked here first: "ply", then known keywords
+// only, then "end_header" within the first 64 kB.
+void check_ply_header(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  size_t read = 0;
+  bool first = true;
+  while (std::getline(in, line)) {
+    read += line.size() + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::string word = line.substr(0, line.find(' '));
+    if (first) {
+      if (line != "ply") throw InputError(path + ": not a PLY file (the first line is not 'ply')");
+      first = false;
+    } else if (word == "end_header") {
+      return;
+    } else if (word != "format" && word != "comment" && word != "obj_info" && word != "element" && word != "property") {
+      throw InputError(path + ": malformed PLY header (unknown line '" + line.substr(0, 40) + "')");
+    }
+    if (read > (64u << 10)) break;
+  }
+  throw InputError(path + ": malformed PLY header (no end_header in the first 64 kB)");
+}
+
+}  // namespace
 
 LoadedShape load_mesh(const std::string& path) {
   namespace fs = std::filesystem;
@@ -37,6 +67,7 @@ LoadedShape load_mesh(const std::string& path) {
                      std::to_string(kMaxMeshBytes) + ")");
   }
   if (::access(path.c_str(), R_OK) != 0) throw InputError(path + ": cannot read (" + std::strerror(errno) + ")");
+  if (ext == ".ply") check_ply_header(path);
   Assimp::Importer importer;
   const aiScene* sc = importer.ReadFile(path, aiProcess_JoinIdenticalVertices | aiProcess_Triangulate);
   if (!sc || !sc->mRootNode || sc->mNumMeshes == 0) {

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets of tests/fuzz with clang (ASan + UBSan) and runs each for a
+# bounded time on the checked-in seed corpus. Usage: scripts/fuzz.sh [seconds per target, 60]
+# Prints libFuzzer's final statistics (executions, coverage); exits non-zero on a finding,
+# whose input libFuzzer writes to build-fuzz/crash-*: turn it into a corpus case.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds="${1:-60}"
+if ! command -v clang++ >/dev/null; then
+  echo "fuzz: clang++ is not installed (apt-get install clang); skipped" >&2
+  exit 0
+fi
+mkdir -p build-fuzz
+srcs=(tests/fuzz/fuzz_inputs.cpp src/scene/toml_reader.cpp src/scene/materials.cpp src/scene/mesh.cpp
+      src/scene/drop_scene.cpp src/core/units.cpp src/core/geometry.cpp src/core/output_dir.cpp
+      src/core/size_distribution.cpp src/model/material.cpp src/model/tavares.cpp src/sim/convex_hull.cpp)
+bin=build-fuzz/fuzz_inputs
+if [ ! -x "$bin" ] || [ -n "$(find "${srcs[@]}" src -name '*.hpp' -newer "$bin" 2>/dev/null | head -1)" ]; then
+  echo "fuzz: building $bin" >&2
+  clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
+    -Isrc -I/usr/include/eigen3 $(pkg-config --cflags bullet-float64) -DTOML_HEADER_ONLY=0 -DTOML_SHARED_LIB=1 \
+    -DBREAKSIM_ASSETS_DIR="\"$PWD/assets\"" "${srcs[@]}" -o "$bin" \
+    -ltomlplusplus -lassimp $(pkg-config --libs bullet-float64)
+fi
+status=0
+for t in toml mesh; do
+  mkdir -p "build-fuzz/corpus-$t"
+  echo "fuzz: $t for $seconds s" >&2
+  # Seeds from the checked-in corpus; new inputs go to build-fuzz/corpus-$t (not checked in).
+  if ! FUZZ_TARGET=$t BREAKSIM_ASSETS="$PWD/assets" "$bin" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 \
+      -timeout=20 -print_final_stats=1 -artifact_prefix="build-fuzz/$t-" "build-fuzz/corpus-$t" "tests/fuzz/corpus/$t" \
+      2> "build-fuzz/$t.log"; then
+    status=1
+    echo "fuzz: $t found a problem; see build-fuzz/$t.log and build-fuzz/$t-*" >&2
+  fi
+  grep -E "^(stat::number_of_executed_units|stat::peak_rss_mb|stat::new_units_added)|^#[0-9]+.*DONE|cov:" "build-fuzz/$t.log" | tail -4 >&2
+done
+exit $status
