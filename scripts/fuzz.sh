@@ -15,7 +15,7 @@ srcs=(tests/fuzz/fuzz_inputs.cpp src/scene/toml_reader.cpp src/scene/materials.c
       src/scene/drop_scene.cpp src/core/units.cpp src/core/geometry.cpp src/core/output_dir.cpp
       src/core/size_distribution.cpp src/model/material.cpp src/model/tavares.cpp src/sim/convex_hull.cpp)
 bin=build-fuzz/fuzz_inputs
-if [ ! -x "$bin" ] || [ -n "$(find "${srcs[@]}" src -name '*.hpp' -newer "$bin" 2>/dev/null | head -1)" ]; then
+if [ ! -x "$bin" ] || [ -n "$(find src tests/fuzz \( -name '*.cpp' -o -name '*.hpp' \) -newer "$bin" 2>/dev/null | head -1)" ]; then
   echo "fuzz: building $bin" >&2
   clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
     -Isrc -I/usr/include/eigen3 $(pkg-config --cflags bullet-float64) -DTOML_HEADER_ONLY=0 -DTOML_SHARED_LIB=1 \

@@ -52,7 +52,8 @@ void apply_impact(DropScene& sc, const ImpactChoice& c, const std::string& where
   sc.spec.impact_velocity = std::sqrt(2.0 * E);
 }
 
-DropScene default_drop_scene() {
+namespace {
+DropScene make_default_drop_scene() {
   DropScene sc;
   sc.spec.material = load_material("copper_ore");
   sc.spec.size = 5.47e-3;
@@ -63,6 +64,12 @@ DropScene default_drop_scene() {
   c.probability = 0.5;
   apply_impact(sc, c, "default scene");
   return sc;
+}
+}  // namespace
+
+DropScene default_drop_scene() {
+  static const DropScene cached = make_default_drop_scene();  // built once (mesh and material files)
+  return cached;
 }
 
 sim::ContactEnergy parse_contact_energy(const std::string& v, const std::string& where) {
