@@ -34,7 +34,7 @@ struct ValidateOptions {
   std::string fractions = "0.3,0.5,0.7";
   std::string contact_energy;
   int max_impacts = 60;
-  bool force = false;
+  bool force = false, allow_long = false;
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -332,6 +332,19 @@ int run(const ValidateOptions& o) {
     }
     total += static_cast<int>(energies.back().size()) * o.particles;
   }
+  if (o.follow) {  // followed until rest: bound the run like a drop of all the particles
+    for (size_t m = 0; m < mats.size(); ++m) {
+      for (double e : energies[m]) {
+        scene::DropScene sc = base;
+        sc.spec.material = mats[m];
+        sc.spec.count = std::min(total, 100000);
+        scene::ImpactChoice c;
+        c.energy = e;
+        scene::apply_impact(sc, c, "--energies");
+        scene::check_run_length(sc.spec, o.allow_long, "--allow-long-run");
+      }
+    }
+  }
   StagedDir out(o.out, "validate", o.force);  // validated before any simulation
   Progress bar(total);
   int done_before = 0;
@@ -400,6 +413,7 @@ void add_validate_command(CLI::App& app, int& exit_code) {
   c->add_option("--max-impacts", o->max_impacts, "With --repeated: impacts before giving up")
       ->check(integer_in(1, 100000))->capture_default_str();
   add_force_flag(c, o->force);
+  c->add_flag("--allow-long-run", o->allow_long, "With --follow: run even if the estimated step count exceeds the bound");
   c->callback([o, &exit_code] { exit_code = run(*o); });
 }
 
