@@ -69,7 +69,10 @@ LoadedShape load_mesh(const std::string& path) {
   if (::access(path.c_str(), R_OK) != 0) throw InputError(path + ": cannot read (" + std::strerror(errno) + ")");
   if (ext == ".ply") check_ply_header(path);
   Assimp::Importer importer;
-  const aiScene* sc = importer.ReadFile(path, aiProcess_JoinIdenticalVertices | aiProcess_Triangulate);
+  // No assimp post-processing: its Triangulate step aborts the process (ai_assert) on some
+  // malformed PLY files (found by the fuzzer); polygons are used as they are and equal vertices
+  // are merged below.
+  const aiScene* sc = importer.ReadFile(path, 0);
   if (!sc || !sc->mRootNode || sc->mNumMeshes == 0) {
     std::string why = importer.GetErrorString();
     if (why.empty()) why = "no faces found: not a valid " + ext.substr(1) + " mesh";
@@ -86,7 +89,10 @@ LoadedShape load_mesh(const std::string& path) {
       const aiFace& face = mesh->mFaces[f];
       if (face.mNumIndices < 3) continue;  // points and lines carry no surface
       std::vector<int> loop;
-      for (unsigned k = 0; k < face.mNumIndices; ++k) loop.push_back(base + static_cast<int>(face.mIndices[k]));
+      for (unsigned k = 0; k < face.mNumIndices; ++k) {
+        if (face.mIndices[k] >= mesh->mNumVertices) throw InputError(path + ": a face refers to a vertex that does not exist");
+        loop.push_back(base + static_cast<int>(face.mIndices[k]));
+      }
       surface.faces.push_back(std::move(loop));
     }
   }

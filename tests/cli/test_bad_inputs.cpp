@@ -126,6 +126,10 @@ void write_fixtures(const fs::path& dir) {
   put("hang.ply", "ply\nformat ascii 1.0\nelement vertex 4\nprpoerty float x\nproperty float y\nproperty float z\n"
                   "element face 4\nproperty list uchar int vertend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n"
                   "3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  // Found by the fuzzer: assimp's Triangulate step aborted (SIGABRT) on this PLY body.
+  put("abort.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                   "element face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+                   "3 0 2 1\n3 0 1 3\n3oat x\nproperty float y\nproperty float z\nelement face 4\nproper 0 3 2\n3 1 2 3");
   put("user/notes.txt", "a file the user wrote\n");
   put("file.txt", "a regular file\n");
   put("copper.toml", derived_material("COPPER"));
