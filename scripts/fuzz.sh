@@ -29,7 +29,7 @@ for t in toml mesh; do
   mkdir -p "build-fuzz/corpus-$t"
   echo "fuzz: $t for $seconds s" >&2
   # Seeds from the checked-in corpus; new inputs go to build-fuzz/corpus-$t (not checked in).
-  if ! FUZZ_TARGET=$t BREAKSIM_ASSETS="$PWD/assets" "$bin" -seed=1 -detect_leaks=0 -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 \
+  if ! ASAN_OPTIONS=detect_leaks=0 FUZZ_TARGET=$t BREAKSIM_ASSETS="$PWD/assets" "$bin" -seed=1 -detect_leaks=0 -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 \
       -timeout=20 -print_final_stats=1 -artifact_prefix="build-fuzz/$t-" "build-fuzz/corpus-$t" "tests/fuzz/corpus/$t" \
       2> "build-fuzz/$t.log"; then
     status=1
