@@ -270,6 +270,9 @@ void StagedDir::commit() {
   }
   const fs::path old = target_.parent_path() / ("." + target_.filename().string() + ".old-" + std::to_string(::getpid()));
   fs::remove_all(old, ec);
+  // The signal thread waits while the renames run: a signal between them would otherwise
+  // remove the staging folder after the earlier output was moved aside.
+  std::lock_guard<std::mutex> lock(registry_mutex());
   bool moved_old = false;
   if (fs::exists(fs::symlink_status(target_, ec))) {
     fs::rename(target_, old, ec);
@@ -283,7 +286,7 @@ void StagedDir::commit() {
     throw EnvironmentError(target_.string() + ": cannot move the results into place (" + ec.message() + ")");
   }
   committed_ = true;
-  unregister_staging(staging_);
+  registry().erase(staging_.string());
   fs::remove_all(old, ec);
 }
 
