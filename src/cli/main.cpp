@@ -11,8 +11,13 @@
 #include "cli/cmd_validate.hpp"
 #include "cli/cmd_render_demo.hpp"
 #include "core/error.hpp"
+#include "core/output_dir.hpp"
+
+#include <new>
 
 int main(int argc, char** argv) {
+  // Before any thread starts: SIGINT/SIGTERM/SIGHUP remove the staging folders of this run.
+  breaksim::install_signal_cleanup();
   CLI::App app{"breaksim: particle breakage simulation with the Tavares model"};
   app.require_subcommand(1);
   int exit_code = 0;
@@ -23,17 +28,37 @@ int main(int argc, char** argv) {
   breaksim::cli::add_validate_command(app, exit_code);
   breaksim::cli::add_study_command(app, exit_code);
   breaksim::cli::add_render_demo_command(app, exit_code);
+  // An unknown command word: say so (CLI11 would only say that a subcommand is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "breaksim: unknown command '" << argv[1] << "' (commands: " << names << ")\n";
+      return breaksim::cli::kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : breaksim::cli::kExitBadInput;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::cerr << "breaksim: " << e.what() << " (see --help)\n";  // one line
+    return breaksim::cli::kExitBadInput;
   } catch (const breaksim::InputError& e) {
     std::cerr << "breaksim: " << e.what() << "\n";
     return breaksim::cli::kExitBadInput;
+  } catch (const breaksim::EnvironmentError& e) {
+    std::cerr << "breaksim: " << e.what() << "\n";
+    return breaksim::cli::kExitEnvironment;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "breaksim: out of memory\n";
+    return breaksim::cli::kExitEnvironment;
   } catch (const std::exception& e) {
-    std::cerr << "breaksim: error: " << e.what() << "\n";
-    return 1;
+    std::cerr << "breaksim: internal error: " << e.what() << "\n";
+    return breaksim::cli::kExitInternal;
   }
   return exit_code;
 }
