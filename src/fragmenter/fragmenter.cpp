@@ -543,6 +543,7 @@ struct CapCutter {
   const ConvexPolyhedron& rpoly;
   Vec3 rc, a_short, a_long;
   double L_unit;
+  Mat3 axes = Mat3::Identity();             // principal axes of the region (columns)
   mutable voro::voronoicell base, scratch;  // the region about rc; a working copy
   bool ok = true;
 
@@ -550,6 +551,7 @@ struct CapCutter {
             bool flip_short = false)
       : r(r_), rpoly(rpoly_), rc(rc_), L_unit(L) {
     const PrincipalFrame f = principal_frame(mass_properties(rpoly).inertia_per_density);
+    axes = f.axes;
     a_short = f.axes.col(2);
     a_long = f.axes.col(0);
     if (a_short.dot(impact - rc) > 0) a_short = -a_short;
@@ -589,7 +591,9 @@ struct CapCutter {
   // The piece {n.x >= h} of volume V: {(-n).x <= -h}; hv its offset (Illinois regula falsi:
   // the volume is smooth and decreasing in h).
   CutResult piece_at(double phi, double V, bool extract_poly, double& hv) const {
-    const Vec3 n = normal(phi);
+    return piece_along(normal(phi), V, extract_poly, hv);
+  }
+  CutResult piece_along(const Vec3& n, double V, bool extract_poly, double& hv) const {
     double a = 1e300, b = -1e300;
     for (const Vec3& v : rpoly.vertices) {
       a = std::min(a, n.dot(v));
@@ -627,22 +631,36 @@ struct CapCutter {
   }
 };
 
-Cap cut_piece(const CapCutter& cc0, const CapCutter& flipped, double V, double want, int angle_steps) {
-  // The slab across the shortest axis is as wide as the region only where the region is: when
-  // the planned size is above what the slab away from the impact reaches, the slab on the other
-  // side is taken if it reaches further (the impact is then in the piece, not in the rest).
-  const CapCutter* pick = &cc0;
+Cap cut_piece(const CapCutter& cc, double V, double want, int angle_steps) {
+  const Region& r = cc.r;
+  // The family of cuts turns from a slab across `wide` (phi = 0) to a cap across `compact`
+  // (phi = pi/2). By default the slab is across the shortest principal axis on the side away
+  // from the impact; when that slab does not reach the planned size, the slab across any of the
+  // six principal directions that reaches furthest is taken instead (a tapering side, or a
+  // region whose thinnest direction is not where it is widest; the impact may then be in the
+  // piece rather than in the rest).
+  Vec3 wide = cc.a_short, compact = cc.a_long;
   {
     double h;
-    const double s_here = cc0.size_of(cc0.piece_at(0.0, V, true, h).poly);
-    if (want > s_here * (1 + 1e-3)) {
-      const double s_there = flipped.size_of(flipped.piece_at(0.0, V, true, h).poly);
-      if (s_there > s_here) pick = &flipped;
+    double s_best = cc.size_of(cc.piece_along(wide, V, true, h).poly);
+    if (want > s_best * (1 + 1e-3)) {
+      for (int k = 0; k < 3; ++k) {
+        for (double sign : {1.0, -1.0}) {
+          const Vec3 n = sign * cc.axes.col(k);
+          if ((n - cc.a_short).norm() < 1e-9) continue;
+          const double sn = cc.size_of(cc.piece_along(n, V, true, h).poly);
+          if (sn > s_best * (1 + 1e-6)) {
+            s_best = sn;
+            wide = n;
+          }
+        }
+      }
+      if (std::abs(wide.dot(compact)) > 0.5) compact = cc.a_short.cross(wide).norm() > 0.5 ? cc.a_short : cc.axes.col(1);
+      compact = (compact - compact.dot(wide) * wide).normalized();
     }
   }
-  const CapCutter& cc = *pick;
-  const Region& r = cc.r;
-  auto piece_at = [&](double phi, bool extract, double& hv) { return cc.piece_at(phi, V, extract, hv); };
+  auto normal = [&](double phi) { return Vec3(std::cos(phi) * wide + std::sin(phi) * compact); };
+  auto piece_at = [&](double phi, bool extract, double& hv) { return cc.piece_along(normal(phi), V, extract, hv); };
   auto size_of = [&](const ConvexPolyhedron& p) { return cc.size_of(p); };
   double h0, h1;
   CutResult p0 = piece_at(0.0, true, h0);
@@ -676,7 +694,7 @@ Cap cut_piece(const CapCutter& cc0, const CapCutter& flipped, double V, double w
     }
   }
   double hb;
-  const Vec3 n = cc.normal(phi);
+  const Vec3 n = normal(phi);
   piece_at(phi, false, hb);
   const CutResult rest = cc.extract(n, hb);
   Cap cap;
@@ -937,8 +955,7 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
       if (!feasible) break;
       const double theta = uniform01(rng);
       const double want = Q.x(q_caps + theta * D);
-      const CapCutter flipped(region, rpoly, region_inside, impact, 1.0, true);
-      Cap c = cut_piece(probe, flipped, D * u.volume, want, st.cap_angle_steps);
+      Cap c = cut_piece(probe, D * u.volume, want, st.cap_angle_steps);
       if (c.poly.vertices.empty() || !(c.rest.volume > 0)) break;
       CellData cd;
       cd.volume = mass_properties(c.poly).volume;

@@ -215,7 +215,7 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // 2026-12-12: fragmenter speed-up (initial weights keep seeds in their own cells, bounded Newton
   // steps) changes the fragments, hence the hash (was 0x1bd5c0f02f3ea9d9; then 0xbe62d2920f98e77f until the
   // second-generation fragmenter: planned pieces, plane cuts and power levels change every cell).
-  EXPECT_EQ(a.state_hash, 0x5cb5a0787a1209f9ULL) << std::hex << a.state_hash;
+  EXPECT_EQ(a.state_hash, 0xf5788b8b79d5fb9cULL) << std::hex << a.state_hash;
 }
 
 }  // namespace
