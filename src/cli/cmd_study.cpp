@@ -51,10 +51,14 @@ Errors evaluate(const StudyOptions& o, const std::vector<model::Material>& mats,
   base.spec.settings = c.settings;
   const auto t0 = std::chrono::steady_clock::now();
   int rows = 0, rebound_rows = 0;
+  std::vector<scene::DropScene> bases;
+  std::vector<std::vector<double>> energies;
   for (const model::Material& m : mats) {
-    scene::DropScene sc = base;
-    sc.spec.material = m;
-    const MaterialResult r = run_validation(sc, validation_energies(m, sc.spec.size, o.energy_count), o.particles, c.threads, {});
+    bases.push_back(base);
+    bases.back().spec.material = m;
+    energies.push_back(validation_energies(m, base.spec.size, o.energy_count));
+  }
+  for (const MaterialResult& r : run_validations(bases, energies, o.particles, c.threads, {})) {
     for (const EnergyRow& row : r.rows) {
       const double half = 0.5 * (row.ci95_high - row.ci95_low);
       e.breakage_deviation += half > 0 ? std::abs(row.fraction_broken - row.model_P0_absorbed) / half : 0.0;

@@ -323,22 +323,21 @@ int run(const ValidateOptions& o) {
     total += static_cast<int>(energies.back().size()) * o.particles;
   }
   Progress bar(total);
-  int done_before = 0;
   const auto t0 = std::chrono::steady_clock::now();
   nlohmann::ordered_json j;
   j["setup"] = {{"size_m", base.spec.size}, {"shape", base.shape_name}, {"particles", o.particles},
                 {"seed", o.seed}, {"progeny_collected", o.follow ? "after the bodies come to rest" : "right after the first impact"}};
   int inside = 0, rows_total = 0, t10_ok = 0, psd_ok = 0;
+  // Every material and energy in one queue of drops: no barrier between energies.
+  std::vector<scene::DropScene> bases;
+  for (const model::Material& mt : mats) {
+    bases.push_back(base);
+    bases.back().spec.material = mt;
+  }
+  const std::vector<MaterialResult> all =
+      run_validations(bases, energies, o.particles, o.threads, [&](int done, int) { bar.update("drops", done); });
   for (size_t m = 0; m < mats.size(); ++m) {
-    scene::DropScene sc = base;
-    sc.spec.material = mats[m];
-    auto prog = [&](const std::string& name, int k, int done, int) {
-      std::ostringstream what;
-      what << name << " energy " << k + 1 << "/" << energies[m].size();
-      bar.update(what.str(), done_before + k * o.particles + done);
-    };
-    const MaterialResult res = run_validation(sc, energies[m], o.particles, o.threads, prog);
-    done_before += static_cast<int>(energies[m].size()) * o.particles;
+    const MaterialResult& res = all[m];
     nlohmann::ordered_json mj = {{"material", res.material}, {"E50_J_per_kg", model::e50(mats[m], base.spec.size)}};
     for (const EnergyRow& r : res.rows) {
       mj["energies"].push_back(row_json(r));

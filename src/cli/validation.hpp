@@ -39,8 +39,15 @@ struct MaterialResult {
 std::vector<double> validation_energies(const model::Material& m, double size, int count = 16);
 
 /// Runs the drops of `base` (its material, shape, size, settings, seed) at each energy.
-/// `progress(material, energy index, drops done in this energy)` may be empty.
+/// `progress(drops done, drops total)` may be empty.
 MaterialResult run_validation(const scene::DropScene& base, const std::vector<double>& energies, int particles,
-                              int threads, const std::function<void(const std::string&, int, int, int)>& progress);
+                              int threads, const std::function<void(int, int)>& progress);
+
+/// The same for several materials (one base scene and energy list each) as one queue of drops:
+/// no barrier between energies or materials. `wall_seconds` of a row is the sum of its lanes'
+/// wall times (unit: s).
+std::vector<MaterialResult> run_validations(const std::vector<scene::DropScene>& bases,
+                                            const std::vector<std::vector<double>>& energies, int particles, int threads,
+                                            const std::function<void(int, int)>& progress);
 
 }  // namespace breaksim::cli

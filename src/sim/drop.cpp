@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cmath>
 #include <mutex>
 #include <thread>
@@ -47,6 +48,8 @@ DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<Con
   ib.velocity = Vec3(0, 0, -v0);
   ib.size = spec.size;
   const int id = lane.add(ib);
+  // Validation ends at the first breakage: its progeny is collected as spawned, not built.
+  lane.set_collect_progeny(spec.stop_after_first_impact);
 
   DropParticle out;
   out.lane = lane_index;
@@ -69,7 +72,7 @@ DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<Con
     if (out.first_impact_time >= 0 && spec.after > 0) max_dt = std::min(max_dt, out.first_impact_time + spec.after - lane.time());
     if (max_dt < 1e-3 * spec.settings.min_time_step) break;  // at the time limit
     lane.step(max_dt);
-    out.max_bodies = std::max(out.max_bodies, static_cast<int>(lane.bodies().size()));
+    out.max_bodies = std::max(out.max_bodies, lane.body_count());
     snap();
     if (out.first_impact_time < 0 && !lane.events().empty()) {
       const ContactEvent& e = lane.events().front();
@@ -121,68 +124,123 @@ DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<Con
   return out;
 }
 
-DropResult run_drop(const DropSpec& spec, int threads, const std::function<void(int, int)>& progress) {
-  if (spec.count <= 0) throw InputError("count: must be at least 1");
-  if (!(spec.impact_velocity > 0)) throw InputError("impact velocity: must be positive");
-  if (!(spec.size > 0)) throw InputError("size: must be positive");
+std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int threads,
+                                  const std::function<void(int, int)>& progress) {
+  int total = 0;
+  for (const DropSpec& spec : specs) {
+    if (spec.count <= 0) throw InputError("count: must be at least 1");
+    if (!(spec.impact_velocity > 0)) throw InputError("impact velocity: must be positive");
+    if (!(spec.size > 0)) throw InputError("size: must be positive");
+    total += spec.count;
+  }
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::min(threads, spec.count);
-  const auto t0 = std::chrono::steady_clock::now();
-  const size_t n = static_cast<size_t>(spec.count);
-  DropResult r;
-  r.threads = threads;
-  r.particles.resize(n);
-  r.events.resize(n);
-  if (spec.snapshot_interval > 0) r.snapshots.resize(n);
-  std::vector<LaneTiming> timings(n);
-  std::vector<double> created(n), mass_err(n);
-  std::atomic<int> next{0}, done{0};
-  std::mutex error_mutex;
+  threads = std::max(1, std::min(threads, total));
+  using SteadyClock = std::chrono::steady_clock;
+  const auto t0 = SteadyClock::now();
+  // One queue of (spec, lane) jobs over every spec: no barrier between specs.
+  std::vector<std::pair<size_t, int>> jobs;
+  jobs.reserve(static_cast<size_t>(total));
+  for (size_t k = 0; k < specs.size(); ++k)
+    for (int i = 0; i < specs[k].count; ++i) jobs.emplace_back(k, i);
+  std::vector<DropResult> results(specs.size());
+  struct LaneExtra {
+    LaneTiming timing;
+    double created = 0, mass_err = 0, t_start = 0, t_end = 0;
+  };
+  std::vector<std::vector<LaneExtra>> extra(specs.size());
+  for (size_t k = 0; k < specs.size(); ++k) {
+    const size_t n = static_cast<size_t>(specs[k].count);
+    results[k].threads = threads;
+    results[k].particles.resize(n);
+    results[k].events.resize(n);
+    if (specs[k].snapshot_interval > 0) results[k].snapshots.resize(n);
+    extra[k].resize(n);
+  }
+  std::atomic<size_t> next{0};
+  std::mutex mutex;  // guards done, error and the condition variable
+  std::condition_variable cv;
+  int done = 0;
   std::string error;
   auto worker = [&] {
-    for (int i = next++; i < spec.count; i = next++) {
+    for (size_t j = next++; j < jobs.size(); j = next++) {
+      const auto [k, i] = jobs[j];
+      const DropSpec& spec = specs[k];
+      const size_t li = static_cast<size_t>(i);
+      LaneExtra& x = extra[k][li];
       try {
-        const size_t k = static_cast<size_t>(i);
-        r.particles[k] = run_drop_lane(spec, i, &r.events[k], spec.snapshot_interval > 0 ? &r.snapshots[k] : nullptr,
-                                       &timings[k], &created[k], &mass_err[k]);
+        x.t_start = std::chrono::duration<double>(SteadyClock::now() - t0).count();
+        results[k].particles[li] =
+            run_drop_lane(spec, i, &results[k].events[li], spec.snapshot_interval > 0 ? &results[k].snapshots[li] : nullptr,
+                          &x.timing, &x.created, &x.mass_err);
+        x.t_end = std::chrono::duration<double>(SteadyClock::now() - t0).count();
       } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(error_mutex);
+        std::lock_guard<std::mutex> lock(mutex);
         if (error.empty()) error = "drop " + std::to_string(i) + ": " + e.what();
       }
-      ++done;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        ++done;
+      }
+      cv.notify_one();
     }
   };
   std::vector<std::thread> pool;
   for (int k = 0; k < threads; ++k) pool.emplace_back(worker);
-  while (progress && done.load() < spec.count) {
-    progress(done.load(), spec.count);
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  // The calling thread only waits: it wakes at each finished lane (or every 100 ms) to report
+  // progress, and never holds a worker back.
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    int reported = -1;
+    while (done < total) {
+      if (progress && done != reported) {
+        reported = done;
+        const int d = done;
+        lock.unlock();
+        progress(d, total);
+        lock.lock();
+      }
+      cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return done >= total || (progress && done != reported); });
+    }
   }
   for (auto& th : pool) th.join();
-  if (progress) progress(spec.count, spec.count);
+  if (progress) progress(total, total);
   if (!error.empty()) throw std::runtime_error(error);
 
-  Fnv1a h;
-  for (size_t k = 0; k < n; ++k) {
-    const DropParticle& p = r.particles[k];
-    r.initial_mass += p.mass;
-    for (double m : p.progeny_masses) r.body_mass += m;
-    for (double m : p.fines_masses) r.fines_mass += m;
-    r.steps += p.steps;
-    r.kinetic_energy_created += created[k];
-    r.max_mass_error_relative = std::max(r.max_mass_error_relative, mass_err[k]);
-    r.timing.bullet += timings[k].bullet;
-    r.timing.breakage += timings[k].breakage;
-    r.timing.fragmenter += timings[k].fragmenter;
-    r.max_bodies = std::max(r.max_bodies, p.max_bodies);
-    r.total_bodies_end += p.fragments;
-    r.impact_energy += 0.5 * p.mass * spec.impact_velocity * spec.impact_velocity;
-    h.add_word(p.state_hash);
+  for (size_t k = 0; k < specs.size(); ++k) {
+    const DropSpec& spec = specs[k];
+    DropResult& r = results[k];
+    Fnv1a h;
+    double first = INFINITY, last = 0;
+    for (size_t i = 0; i < r.particles.size(); ++i) {
+      const DropParticle& p = r.particles[i];
+      const LaneExtra& x = extra[k][i];
+      r.initial_mass += p.mass;
+      for (double m : p.progeny_masses) r.body_mass += m;
+      for (double m : p.fines_masses) r.fines_mass += m;
+      r.steps += p.steps;
+      r.kinetic_energy_created += x.created;
+      r.max_mass_error_relative = std::max(r.max_mass_error_relative, x.mass_err);
+      r.timing.bullet += x.timing.bullet;
+      r.timing.breakage += x.timing.breakage;
+      r.timing.fragmenter += x.timing.fragmenter;
+      r.lane_seconds += x.t_end - x.t_start;
+      first = std::min(first, x.t_start);
+      last = std::max(last, x.t_end);
+      r.max_bodies = std::max(r.max_bodies, p.max_bodies);
+      r.total_bodies_end += p.fragments;
+      r.impact_energy += 0.5 * p.mass * spec.impact_velocity * spec.impact_velocity;
+      h.add_word(p.state_hash);
+    }
+    r.state_hash = h.h;
+    r.mass_error_relative = std::abs(r.body_mass + r.fines_mass - r.initial_mass) / r.initial_mass;
+    // With one spec this is the wall time of the call; with several, the span of its lanes.
+    r.wall_seconds = specs.size() == 1 ? std::chrono::duration<double>(SteadyClock::now() - t0).count() : last - first;
   }
-  r.state_hash = h.h;
-  r.mass_error_relative = std::abs(r.body_mass + r.fines_mass - r.initial_mass) / r.initial_mass;
-  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return r;
+  return results;
+}
+
+DropResult run_drop(const DropSpec& spec, int threads, const std::function<void(int, int)>& progress) {
+  return std::move(run_drops({spec}, threads, progress).front());
 }
 
 }  // namespace breaksim::sim

@@ -80,6 +80,7 @@ struct DropResult {
   std::uint64_t steps = 0;
   std::uint64_t state_hash = 0;          ///< combines every lane's hash in lane order
   double wall_seconds = 0;
+  double lane_seconds = 0;               ///< sum of the lanes' wall times (unit: s)
   LaneTiming timing;                     ///< summed over lanes (unit: s of CPU)
   int max_bodies = 0;                    ///< largest body count of a lane
   int total_bodies_end = 0;
@@ -87,9 +88,16 @@ struct DropResult {
 };
 
 /// Runs the drops on `threads` threads (0 = all cores). `progress(done, total)` is called
-/// from the calling thread about 10 times a second (may be empty).
+/// from the calling thread when lanes finish (at most one call per finished lane; may be
+/// empty); the calling thread only waits, so progress never delays the work.
 DropResult run_drop(const DropSpec& spec, int threads = 0,
                     const std::function<void(int, int)>& progress = {});
+
+/// Runs several drop tests as one queue of lanes on `threads` threads: no barrier between
+/// specs (e.g. the energies and materials of a validation). Same results per spec as
+/// run_drop. `progress(done, total)` counts lanes over all specs.
+std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int threads = 0,
+                                  const std::function<void(int, int)>& progress = {});
 
 /// Runs one lane (exposed for tests).
 DropParticle run_drop_lane(const DropSpec& spec, int lane, std::vector<ContactEvent>* events = nullptr,

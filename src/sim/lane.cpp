@@ -58,6 +58,7 @@ struct Lane::Impl {
     double t_free = 0.0;               // s
     Vec3 x0 = Vec3::Zero(), v0 = Vec3::Zero(), w0 = Vec3::Zero();  // SI at t_free
     Mat3 R0 = Mat3::Identity();
+    double e_ballistic = 0.0;          // J: kinetic + potential at t_free (constant in closed form)
     btMatrix3x3 basis_at_creation;     // orientation when created (for scripted relaunches)
     std::unique_ptr<btConvexHullShape> shape;
     std::unique_ptr<btRigidBody> rb;
@@ -93,6 +94,8 @@ struct Lane::Impl {
   std::vector<int> touching;                        // per body index: touching anything
   int broken = 0;
   LaneTiming timing;
+  std::vector<Body*> by_id;  // id -> body (nullptr once broken)
+  bool collect_progeny = false;
 
   Impl(const model::Material& m, const SimSettings& st, std::uint64_t sd, bool with_anvil, double half, double amass)
       : mat(m), s(st), seed(sd), rng(splitmix64(sd)), L_anvil(half), anvil_mass(amass) {
@@ -146,6 +149,18 @@ struct Lane::Impl {
     b->cell = cell_in_F;
     for (Vec3& v : b->cell.vertices) v = pf.axes.transpose() * (v - mp.centroid);
     b->size = sieve_size(b->cell);
+    if (static_cast<size_t>(b->id) >= by_id.size()) by_id.resize(static_cast<size_t>(b->id) + 1, nullptr);
+    by_id[static_cast<size_t>(b->id)] = b.get();
+    if (collect_progeny) {
+      // Recorded, not built: it flies on in closed form from here (the caller sets v0, w0).
+      b->ballistic = true;
+      b->t_free = t;
+      b->R0 = R * pf.axes;
+      b->x0 = R * mp.centroid + tr;
+      b->basis_at_creation = mat_bt(b->R0);
+      bodies.push_back(std::move(b));
+      return *bodies.back();
+    }
     const ConvexPolyhedron hull = simplify_hull(b->cell, s.max_hull_vertices);
     b->shape = std::make_unique<btConvexHullShape>();
     for (const Vec3& v : hull.vertices) b->shape->addPoint(vec_bt(v * units::kLength), false);
@@ -174,13 +189,11 @@ struct Lane::Impl {
     return *bodies.back();
   }
 
-  Body* find(int id) {
-    for (auto& b : bodies)
-      if (b->id == id) return b.get();
-    return nullptr;
-  }
+  Body* find(int id) { return id >= 0 && static_cast<size_t>(id) < by_id.size() ? by_id[static_cast<size_t>(id)] : nullptr; }
 
-  Vec3 centroid(const Body& b) const { return from_bt(b.rb->getCenterOfMassPosition()) / units::kLength; }
+  Vec3 centroid(const Body& b) const {
+    return b.rb ? Vec3(from_bt(b.rb->getCenterOfMassPosition()) / units::kLength) : state(b).x;
+  }
 
   struct State {
     Vec3 x, v, w;  // SI
@@ -205,8 +218,36 @@ struct Lane::Impl {
 
   // Takes bodies that separated from everything out of the Bullet world: they fly on in closed
   // form. Separated: no contact, no other body's box within 10 % of its size, and moving up
-  // or off the anvil.
+  // or off the anvil. The box test is a sweep over the boxes sorted by their lower x bound:
+  // O(N log N + candidates) per step instead of O(N^2). Bodies are visited and released in
+  // creation order, and a body released earlier in the pass no longer counts as a neighbour,
+  // exactly as in a plain double loop.
+  struct Box {
+    btVector3 lo, hi;
+    Body* b;
+  };
+  std::vector<Box> boxes;  // reused between steps
   void release_separated() {
+    bool any = false;
+    for (auto& b : bodies) {
+      if (b->ballistic || !b->rb->isActive() || touches(*b)) continue;
+      any = true;
+      break;
+    }
+    if (!any) return;
+    boxes.clear();
+    double widest = 0;
+    for (auto& b : bodies) {
+      if (b->ballistic) continue;
+      Box x;
+      b->rb->getAabb(x.lo, x.hi);
+      x.b = b.get();
+      widest = std::max(widest, x.hi.x() - x.lo.x());
+      boxes.push_back(x);
+    }
+    std::sort(boxes.begin(), boxes.end(), [](const Box& p, const Box& q) {
+      return p.lo.x() < q.lo.x() || (p.lo.x() == q.lo.x() && p.b->id < q.b->id);
+    });
     for (auto& b : bodies) {
       if (b->ballistic || !b->rb->isActive() || touches(*b)) continue;
       const State st = state(*b);
@@ -215,11 +256,14 @@ struct Lane::Impl {
       btVector3 lo, hi;
       b->rb->getAabb(lo, hi);
       const double gap = units::length_to_sim(0.1 * b->size);
+      // Candidates: lower x bound in [lo.x - gap - widest, hi.x + gap].
+      const double x_from = lo.x() - gap - widest, x_to = hi.x() + gap;
+      auto it = std::lower_bound(boxes.begin(), boxes.end(), x_from, [](const Box& p, double x) { return p.lo.x() < x; });
       bool alone = true;
-      for (const auto& o : bodies) {
-        if (o.get() == b.get() || o->ballistic) continue;
-        btVector3 olo, ohi;
-        o->rb->getAabb(olo, ohi);
+      for (; it != boxes.end() && it->lo.x() <= x_to; ++it) {
+        const Body* o = it->b;
+        if (o == b.get() || o->ballistic) continue;
+        const btVector3 &olo = it->lo, &ohi = it->hi;
         if (lo.x() - gap <= ohi.x() && olo.x() <= hi.x() + gap && lo.y() - gap <= ohi.y() && olo.y() <= hi.y() + gap &&
             lo.z() - gap <= ohi.z() && olo.z() <= hi.z() + gap) {
           alone = false;
@@ -234,6 +278,7 @@ struct Lane::Impl {
       b->v0 = st.v;
       b->w0 = st.w;
       b->R0 = st.R;
+      b->e_ballistic = kinetic_energy(*b) + b->mass * s.gravity * st.x.z();
       world.removeRigidBody(b->rb.get());
     }
   }
@@ -257,9 +302,11 @@ struct Lane::Impl {
     return 0.5 * b.mass * st.v.squaredNorm() + 0.5 * w.cwiseProduct(w).dot(b.inertia_diag);
   }
 
+  // Ballistic bodies carry their energy at release: constant in closed form, no per-step pose.
   double mechanical_energy() const {
     double e = 0;
-    for (const auto& b : bodies) e += kinetic_energy(*b) + b->mass * s.gravity * state(*b).x.z();
+    for (const auto& b : bodies)
+      e += b->ballistic ? b->e_ballistic : kinetic_energy(*b) + b->mass * s.gravity * state(*b).x.z();
     return e;
   }
 
@@ -308,6 +355,7 @@ struct Lane::Impl {
     const int parent_id = b.id, origin = b.origin, gen = b.generation;
     const double parent_E_ratio = b.E0 > 0 ? b.En / b.E0 : 1.0;
     world.removeRigidBody(b.rb.get());
+    by_id[static_cast<size_t>(b.id)] = nullptr;
     const auto it = std::find_if(bodies.begin(), bodies.end(), [&](const auto& x) { return x.get() == &b; });
     std::unique_ptr<Body> dead = std::move(*it);
     bodies.erase(it);
@@ -324,11 +372,19 @@ struct Lane::Impl {
       nb.En = nb.E0;
       const Vec3 cf = centroid(nb);
       const Vec3 vf = v + w.cross(cf - c);
-      nb.rb->setLinearVelocity(vec_bt(vf * units::kVelocity));
-      nb.rb->setAngularVelocity(vec_bt(w));
-      nb.v_pre = nb.rb->getLinearVelocity();
-      nb.w_pre = nb.rb->getAngularVelocity();
+      if (nb.rb) {
+        nb.rb->setLinearVelocity(vec_bt(vf * units::kVelocity));
+        nb.rb->setAngularVelocity(vec_bt(w));
+        nb.v_pre = nb.rb->getLinearVelocity();
+        nb.w_pre = nb.rb->getAngularVelocity();
+      } else {
+        nb.v0 = vf;
+        nb.w0 = w;
+        nb.v_pre = vec_bt(vf * units::kVelocity);
+        nb.w_pre = vec_bt(w);
+      }
       ke_frag += kinetic_energy(nb);
+      if (!nb.rb) nb.e_ballistic = kinetic_energy(nb) + nb.mass * s.gravity * cf.z();
     }
     FinesRecord rec;
     rec.origin = origin;
@@ -492,6 +548,7 @@ struct Lane::Impl {
       throw std::runtime_error(m.str());
     }
     for (auto& b : bodies) {
+      if (b->ballistic) continue;
       b->v_pre = b->rb->getLinearVelocity();
       b->w_pre = b->rb->getAngularVelocity();
     }
@@ -547,6 +604,7 @@ int Lane::add(const InitialBody& ib) {
 void Lane::relaunch(int id, const Vec3& position, const Vec3& velocity, bool initial_orientation) {
   Impl::Body* b = impl_->find(id);
   if (!b) throw std::invalid_argument("relaunch: no such body");
+  if (!b->rb) throw std::invalid_argument("relaunch: a collected fragment is not simulated");
   btTransform tf = b->rb->getWorldTransform();
   if (b->ballistic) {  // back into the Bullet world, in its current orientation
     tf.setBasis(mat_bt(impl_->state(*b).R));
@@ -582,6 +640,9 @@ double Lane::energy_created() const { return impl_->energy_created; }
 double Lane::replacement_energy_created() const { return impl_->replacement_created; }
 int Lane::broken_count() const { return impl_->broken; }
 const LaneTiming& Lane::timing() const { return impl_->timing; }
+
+int Lane::body_count() const { return static_cast<int>(impl_->bodies.size()); }
+void Lane::set_collect_progeny(bool collect) { impl_->collect_progeny = collect; }
 
 int Lane::bodies_in_contact() const {
   int n = 0;
@@ -640,6 +701,15 @@ std::uint64_t Lane::state_hash() const {
   Fnv1a h;
   for (const auto& b : impl_->bodies) {
     h.add(static_cast<std::int64_t>(b->id));
+    if (!b->rb) {  // collected fragment: its state at spawning
+      for (int i = 0; i < 3; ++i) {
+        h.add(b->x0[i]);
+        h.add(b->v0[i]);
+        h.add(b->w0[i]);
+      }
+      h.add(b->mass);
+      continue;
+    }
     const btTransform& tf = b->rb->getWorldTransform();
     for (int i = 0; i < 3; ++i) {
       h.add(tf.getOrigin()[i]);

@@ -94,6 +94,12 @@ public:
   double time() const;           ///< simulated time (unit: s)
   std::uint64_t steps() const;
   std::vector<BodyView> bodies() const;
+  /// Number of bodies (in the world, asleep, ballistic or collected) without copying them (unit: count).
+  int body_count() const;
+  /// Collect the progeny as spawned: fragments of a breakage are recorded (cell, mass, size,
+  /// velocity field) but not built as Bullet bodies; they fly on in closed form and take part
+  /// in no further contact. For runs that end at the first breakage (validation). Default off.
+  void set_collect_progeny(bool collect);
   const std::vector<ContactEvent>& events() const;
   const std::vector<FinesRecord>& fines() const;
   double fines_mass() const;     ///< (unit: kg)
