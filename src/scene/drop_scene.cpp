@@ -70,6 +70,12 @@ sim::ContactEnergy parse_contact_energy(const std::string& v, const std::string&
   throw InputError(where + ": expected \"effective_mass\" or \"centroid\"");
 }
 
+sim::StepBound parse_step_bound(const std::string& v, const std::string& where) {
+  if (v == "approach") return sim::StepBound::Approach;
+  if (v == "own_size") return sim::StepBound::OwnSize;
+  throw InputError(where + ": expected \"approach\" or \"own_size\"");
+}
+
 namespace {
 
 void read_settings(TomlReader& r, sim::SimSettings& s) {
@@ -107,6 +113,8 @@ void read_settings(TomlReader& r, sim::SimSettings& s) {
     else throw InputError(r.at("progeny") + ": expected \"beta\" or \"gaudin\"");
   }
   if (auto v = r.boolean_opt("inherit_damage")) s.inherit_damage = *v;
+  if (auto v = r.boolean_opt("skip_separated_pairs")) s.skip_separated_pairs = *v;
+  if (auto v = r.string_opt("step_bound")) s.step_bound = parse_step_bound(*v, r.at("step_bound"));
   if (auto v = r.string_opt("contact_energy")) s.contact_energy = parse_contact_energy(*v, r.at("contact_energy"));
   if (auto v = r.string_opt("spawn_velocity")) {
     if (*v == "post_loading") s.spawn_velocity = sim::SpawnVelocity::PostLoading;

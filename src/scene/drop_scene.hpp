@@ -46,6 +46,8 @@ void validate_settings(const sim::SimSettings& s, const std::string& where);
 
 /// "effective_mass" or "centroid" (sim::ContactEnergy); throws InputError naming `where`.
 sim::ContactEnergy parse_contact_energy(const std::string& name, const std::string& where);
+/// "approach" or "own_size"; anything else: InputError naming `where`.
+sim::StepBound parse_step_bound(const std::string& name, const std::string& where);
 
 /// Sets the particle shape by name or path (scaled to the scene's size by the simulation).
 void set_shape(DropScene& scene, const std::string& name_or_path);

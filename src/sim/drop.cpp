@@ -223,6 +223,10 @@ std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int thread
       r.timing.bullet += x.timing.bullet;
       r.timing.breakage += x.timing.breakage;
       r.timing.fragmenter += x.timing.fragmenter;
+      r.timing.collision += x.timing.collision;
+      r.timing.solver += x.timing.solver;
+      r.timing.pairs_processed += x.timing.pairs_processed;
+      r.timing.pairs_skipped += x.timing.pairs_skipped;
       r.lane_seconds += x.t_end - x.t_start;
       first = std::min(first, x.t_start);
       last = std::max(last, x.t_end);

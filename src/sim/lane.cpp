@@ -1,8 +1,13 @@
 #include "sim/lane.hpp"
 
 #include <btBulletDynamicsCommon.h>
+#include <BulletCollision/NarrowPhaseCollision/btGjkPairDetector.h>
+#include <BulletCollision/NarrowPhaseCollision/btVoronoiSimplexSolver.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdio>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -10,6 +15,7 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
@@ -39,6 +45,43 @@ Mat3 from_bt(const btMatrix3x3& m) {
 /// Contact stiffness k = Y / (1 - nu^2) (model-notes.md); infinite for a rigid anvil.
 double stiffness(double Y, double nu) { return Y > 0 ? Y / (1.0 - nu * nu) : INFINITY; }
 
+// The Bullet world, timing its collision detection and its solver (both virtual steps of
+// btDiscreteDynamicsWorld::internalSingleStepSimulation).
+class TimedWorld : public btDiscreteDynamicsWorld {
+public:
+  using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
+  double collision_seconds = 0, solver_seconds = 0;
+  void performDiscreteCollisionDetection() override {
+    const auto t0 = Clock::now();
+    btDiscreteDynamicsWorld::performDiscreteCollisionDetection();
+    collision_seconds += seconds_since(t0);
+  }
+  void solveConstraints(btContactSolverInfo& info) override {
+    const auto t0 = Clock::now();
+    btDiscreteDynamicsWorld::solveConstraints(info);
+    solver_seconds += seconds_since(t0);
+  }
+};
+
+// A dispatcher that knows its lane (for the near callback; no global state).
+class LaneDispatcher : public btCollisionDispatcher {
+public:
+  explicit LaneDispatcher(btCollisionConfiguration* c) : btCollisionDispatcher(c) {}
+  void* lane = nullptr;
+};
+
+// Rotation angle between two orientations (rad), rounded up.
+double rotation_angle(const btQuaternion& a, const btQuaternion& b) {
+  const btQuaternion r = a.inverse() * b;
+  const double xyz = std::sqrt(r.x() * r.x() + r.y() * r.y() + r.z() * r.z());
+  return 2.0 * std::atan2(xyz, std::abs(r.w())) * (1 + 1e-12) + 1e-15;
+}
+
+std::uint64_t pair_key(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a + 1)) << 32) | static_cast<std::uint32_t>(b + 1);
+}
+
 }  // namespace
 
 struct Lane::Impl {
@@ -62,6 +105,12 @@ struct Lane::Impl {
     btMatrix3x3 basis_at_creation;     // orientation when created (for scripted relaunches)
     std::unique_ptr<btConvexHullShape> shape;
     std::unique_ptr<btRigidBody> rb;
+    // For the step bound and the pair separation bound (sim units): largest distance of a
+    // collision-hull vertex from the centroid, the rotation angle accumulated over the run
+    // (rad, from the actual orientations, split-impulse turns included) and the last orientation.
+    double radius = 0.0;
+    double turned = 0.0;
+    btQuaternion q_last{0, 0, 0, 1};
     // Velocities before the current step (sim units).
     btVector3 v_pre{0, 0, 0}, w_pre{0, 0, 0};
   };
@@ -73,10 +122,19 @@ struct Lane::Impl {
   double L_anvil;  // anvil half size (m)
 
   btDefaultCollisionConfiguration config;
-  btCollisionDispatcher dispatcher{&config};
+  LaneDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   btSequentialImpulseConstraintSolver solver;
-  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  TimedWorld world{&dispatcher, &broadphase, &solver, &config};
+  // Per pair of bodies (key: pair_key of the ids, the anvil -1): a lower bound on the distance
+  // of the raw hulls at a reference pose, with the centroids and accumulated rotations then.
+  struct PairBound {
+    double distance = -1.0;  // sim units; < 0: touching or unknown
+    btVector3 ca{0, 0, 0}, cb{0, 0, 0};
+    double turned_a = 0.0, turned_b = 0.0;
+  };
+  std::unordered_map<std::uint64_t, PairBound> pair_bounds;
+  btManifoldArray manifold_scratch;
   std::unique_ptr<btBoxShape> anvil_shape;
   std::unique_ptr<btRigidBody> anvil;
   double anvil_mass = 0.0;
@@ -108,6 +166,8 @@ struct Lane::Impl {
     si.m_linearSlop = 0;
     // Bullet's residual is the largest squared velocity change of a row in an iteration (sim units).
     si.m_leastSquaresResidualThreshold = std::pow(units::velocity_to_sim(s.solver_tolerance), 2);
+    dispatcher.lane = this;
+    dispatcher.setNearCallback(&Impl::near_callback);
     if (with_anvil) {
       const double h = units::length_to_sim(half);
       // Top face at z = 0; thickness h/2.
@@ -180,6 +240,9 @@ struct Lane::Impl {
     ci.m_friction = std::sqrt(s.friction);
     b->rb = std::make_unique<btRigidBody>(ci);
     b->rb->setUserIndex(b->id);
+    b->rb->setUserPointer(b.get());
+    for (const Vec3& v : hull.vertices) b->radius = std::max(b->radius, units::length_to_sim(v.norm()));
+    b->q_last = b->rb->getOrientation();
     b->rb->setContactProcessingThreshold(0);
     b->rb->setSleepingThresholds(0, 0);  // sleeping is decided here (rest_time), not by Bullet's timer
     b->rb->setCcdMotionThreshold(units::length_to_sim(0.25 * b->size));
@@ -508,7 +571,215 @@ struct Lane::Impl {
     for (auto& [key, tc] : now) in_contact[key] = true;
   }
 
-  double choose_dt(double max_dt) const {
+  // --- pair separation bound (narrowphase skipping)
+  // The anvil's part of a pair: static, so no motion (a dynamic anvil disables the bound).
+  struct Side {
+    btVector3 c{0, 0, 0};
+    double turned = 0.0, radius = 0.0;
+  };
+  Side side(const btCollisionObject* o) const {
+    const Body* b = static_cast<const Body*>(o->getUserPointer());
+    if (!b) return {o->getWorldTransform().getOrigin(), 0.0, 0.0};
+    return {b->rb->getCenterOfMassPosition(), b->turned, b->radius};
+  }
+  // Lower bound now on the raw-hull distance of a pair from its cached bound: every point of a
+  // body moves at most |centroid displacement| + (angle turned) x radius (chord <= arc).
+  static double bound_now(const PairBound& e, const Side& a, const Side& b) {
+    if (!(e.distance >= 0)) return -1.0;
+    const double linear = ((a.c - e.ca) - (b.c - e.cb)).length();
+    return e.distance - linear - (a.turned - e.turned_a) * a.radius - (b.turned - e.turned_b) * b.radius;
+  }
+  // Raw-hull distance by GJK (as btConvexConvexAlgorithm measures it: margins added back, a
+  // box's margin is inside its extents); -1 when the hulls overlap or GJK gives no answer.
+  static double gjk_distance(const btCollisionObject* o0, const btCollisionObject* o1) {
+    const auto* s0 = static_cast<const btConvexShape*>(o0->getCollisionShape());
+    const auto* s1 = static_cast<const btConvexShape*>(o1->getCollisionShape());
+    btVoronoiSimplexSolver simplex;
+    btGjkPairDetector gjk(s0, s1, &simplex, nullptr);
+    btGjkPairDetector::ClosestPointInput in;
+    in.m_transformA = o0->getWorldTransform();
+    in.m_transformB = o1->getWorldTransform();
+    in.m_maximumDistanceSquared = BT_LARGE_FLOAT;
+    struct Result : btDiscreteCollisionDetectorInterface::Result {
+      bool found = false;
+      double depth = 0.0;
+      void setShapeIdentifiersA(int, int) override {}
+      void setShapeIdentifiersB(int, int) override {}
+      void addContactPoint(const btVector3&, const btVector3&, btScalar d) override {
+        found = true;
+        depth = d;
+      }
+    } r;
+    gjk.getClosestPoints(in, r, nullptr);
+    if (!r.found) return -1.0;
+    const double m0 = s0->getShapeType() == BOX_SHAPE_PROXYTYPE ? 0.0 : s0->getMargin();
+    const double m1 = s1->getShapeType() == BOX_SHAPE_PROXYTYPE ? 0.0 : s1->getMargin();
+    const double d = r.depth + m0 + m1;
+    return d > 0 ? d : -1.0;
+  }
+  // True when the narrowphase of this pair could add no contact point: its manifold is empty
+  // and a lower bound on its raw-hull distance exceeds the contact breaking threshold (Bullet
+  // adds a point only below that distance). The bound is refreshed (bounding spheres, then
+  // GJK) when the motion since the last refresh has used it up.
+  bool separated(const btCollisionObject* o0, const btCollisionObject* o1, btCollisionAlgorithm* alg) {
+    manifold_scratch.resizeNoInitialize(0);
+    alg->getAllContactManifolds(manifold_scratch);
+    if (manifold_scratch.size() != 1) return false;  // not created yet: let Bullet create it first
+    const btPersistentManifold* m = manifold_scratch[0];
+    const Body* A = static_cast<const Body*>(o0->getUserPointer());
+    const Body* B = static_cast<const Body*>(o1->getUserPointer());
+    if ((!A || !B) && anvil_mass > 0) return false;  // a moving anvil: no bound
+    PairBound& e = pair_bounds[pair_key(A ? A->id : -1, B ? B->id : -1)];
+    if (m->getNumContacts() > 0) {
+      e.distance = -1.0;
+      return false;
+    }
+    const Side a = side(o0), b = side(o1);
+    const double need = m->getContactBreakingThreshold() * (1 + 1e-6) + 1e-9 * (a.radius + b.radius);
+    if (bound_now(e, a, b) > need) return true;
+    double d = A && B ? (a.c - b.c).length() - a.radius - b.radius : -1.0;
+    if (!(d > need)) d = gjk_distance(o0, o1);
+    e.distance = d;
+    e.ca = a.c;
+    e.cb = b.c;
+    e.turned_a = a.turned;
+    e.turned_b = b.turned;
+    return d > need;
+  }
+  // Bullet's default near callback with the separation bound in front of the narrowphase.
+  static void near_callback(btBroadphasePair& pair, btCollisionDispatcher& d, const btDispatcherInfo& info) {
+    Impl* self = static_cast<Impl*>(static_cast<LaneDispatcher&>(d).lane);
+    auto* o0 = static_cast<btCollisionObject*>(pair.m_pProxy0->m_clientObject);
+    auto* o1 = static_cast<btCollisionObject*>(pair.m_pProxy1->m_clientObject);
+    if (!d.needsCollision(o0, o1)) return;
+    btCollisionObjectWrapper w0(nullptr, o0->getCollisionShape(), o0, o0->getWorldTransform(), -1, -1);
+    btCollisionObjectWrapper w1(nullptr, o1->getCollisionShape(), o1, o1->getWorldTransform(), -1, -1);
+    if (!pair.m_algorithm) pair.m_algorithm = d.findAlgorithm(&w0, &w1, nullptr, BT_CONTACT_POINT_ALGORITHMS);
+    if (!pair.m_algorithm) return;
+    if (self->s.skip_separated_pairs && self->separated(o0, o1, pair.m_algorithm)) {
+      ++self->timing.pairs_skipped;
+      return;
+    }
+    ++self->timing.pairs_processed;
+    btManifoldResult result(&w0, &w1);
+    if (info.m_dispatchFunc == btDispatcherInfo::DISPATCH_DISCRETE) {
+      pair.m_algorithm->processCollision(&w0, &w1, info, &result);
+    } else {
+      const btScalar toi = pair.m_algorithm->calculateTimeOfImpact(o0, o1, info, &result);
+      if (info.m_timeOfImpact > toi) info.m_timeOfImpact = toi;
+    }
+  }
+
+  // --- time step
+  // StepBound::Approach, all in sim units. The rule before issue 10 (every body moves at most
+  // max_motion_fraction f of its own size per step, spin at its rim) is kept only for bodies
+  // that can reach something within the step. For a pair (two bodies, or a body and the
+  // anvil) with a lower bound g on its gap (bounding spheres, the cached GJK bound, the lowest
+  // hull vertex above the anvil) and a bound U on the speed at which that gap can close, the
+  // pair allows the larger of
+  //   (g + a) / U                  a = f x the smaller size: it penetrates by at most a, and
+  //   min(own step of each body)   the old rule for both bodies;
+  // the lane's step is the smallest over all pairs that can meet within max_time_step. A body
+  // far from everything (and pairs moving together) no longer holds the step down, and the
+  // step is never smaller than the old rule's. U is the smallest of three bounds on the rate
+  // at which the distance of two rigid bodies (velocities v, spins w, centroids c, radii r
+  // of the hulls about the centroids) can decrease:
+  //   |v_A - v_B| + |w_A| r_A + |w_B| r_B   (any two points), and, for both labellings,
+  //   |v_A - v_B - w_B x (c_A - c_B)| + |w_A - w_B| r_A + |w_B| (|v_A - v_B| dt_max + g + a)
+  // (the two rigid fields differ by the first two terms at a point of A; the witness point of
+  // B is at most the distance away, and the centroids drift by |v_A - v_B| dt). Fragments
+  // spawned with one rigid field have a zero first term: they do not limit each other until
+  // they interact.
+  struct Item {
+    Body* b;
+    btVector3 c, v, w;
+    double lo, hi, speed, own;
+    bool active;
+  };
+  std::vector<Item> items;  // reused between steps
+  double own_step(const Body& b, const btVector3& v, const btVector3& w) const {
+    const double size = units::length_to_sim(b.size);
+    const double u = v.length() + 0.5 * size * w.length();
+    return u > 0 ? s.max_motion_fraction * size / u : INFINITY;
+  }
+  std::array<double, 9> dbg{};
+  double choose_dt_approach(double cap) {
+    double dt = cap;
+    dbg = {-1, 0, 0, 0, 0, 0, 0, 0, 0};
+    const double f = s.max_motion_fraction;
+    const double g_dv = s.gravity * units::kAcceleration * cap;  // speed gravity adds in a step
+    items.clear();
+    for (const auto& bp : bodies) {
+      Body* b = bp.get();
+      if (b->ballistic) continue;
+      Item it{b, b->rb->getCenterOfMassPosition(), b->rb->getLinearVelocity(), b->rb->getAngularVelocity(), 0, 0, 0, 0,
+              b->rb->isActive()};
+      it.speed = it.v.length() + it.w.length() * b->radius;
+      it.own = it.active ? own_step(*b, it.v, it.w) : INFINITY;
+      const double reach = b->radius + it.speed * cap;
+      it.lo = it.c.x() - reach;
+      it.hi = it.c.x() + reach;
+      items.push_back(it);
+      if (!it.active || !anvil) continue;
+      // The anvil fills z <= 0 (top face at z = 0): the lowest hull vertex's height bounds the gap.
+      double gap = 0.0;
+      if (anvil_mass == 0.0) {
+        const btVector3 down = b->rb->getWorldTransform().getBasis().transpose() * btVector3(0, 0, -1);
+        const btVector3* pts = b->shape->getUnscaledPoints();
+        double reach_down = -INFINITY;
+        for (int k = 0; k < b->shape->getNumPoints(); ++k) reach_down = std::max(reach_down, pts[k].dot(down));
+        gap = std::max(0.0, it.c.z() - reach_down);
+      }
+      const double U = it.speed + g_dv;
+      const double a = f * units::length_to_sim(b->size);
+      const double pair_dt = U > 0 ? std::max((gap + a) / U, it.own) : INFINITY;
+      if (pair_dt < dt) {
+        dt = pair_dt;
+        dbg = {0, gap, a, U, b->size, 0, it.v.length(), it.own, 0};
+      }
+    }
+    std::sort(items.begin(), items.end(),
+              [](const Item& p, const Item& q) { return p.lo < q.lo || (p.lo == q.lo && p.b->id < q.b->id); });
+    for (size_t i = 0; i < items.size(); ++i) {
+      const Item& A = items[i];
+      for (size_t j = i + 1; j < items.size() && items[j].lo <= A.hi; ++j) {
+        const Item& B = items[j];
+        if (!A.active && !B.active) continue;
+        const btVector3 dc = A.c - B.c;
+        const double reach = (A.speed + B.speed) * cap;
+        const double sphere_gap = dc.length() - A.b->radius - B.b->radius;
+        if (sphere_gap > reach) continue;  // cannot meet within max_time_step
+        double g = std::max(0.0, sphere_gap);
+        if (s.skip_separated_pairs) {
+          const auto e = pair_bounds.find(pair_key(A.b->id, B.b->id));
+          if (e != pair_bounds.end()) {
+            g = std::max(g, bound_now(e->second, {A.c, A.b->turned, A.b->radius}, {B.c, B.b->turned, B.b->radius}));
+          }
+        }
+        const btVector3 dv = A.v - B.v;
+        const double a = f * units::length_to_sim(std::min(A.b->size, B.b->size));
+        const double dvl = dv.length();
+        const double crude = dvl + A.w.length() * A.b->radius + B.w.length() * B.b->radius;
+        const double drift = dvl * cap + g + a;
+        const double tight_ab = (dv - B.w.cross(dc)).length() + (A.w - B.w).length() * A.b->radius + B.w.length() * drift;
+        const double tight_ba = (dv - A.w.cross(dc)).length() + (A.w - B.w).length() * B.b->radius + A.w.length() * drift;
+        const double U = std::min({crude, tight_ab, tight_ba});
+        const double pair_dt = U > 0 ? std::max((g + a) / U, std::min(A.own, B.own)) : INFINITY;
+        if (pair_dt < dt) {
+          dt = pair_dt;
+          dbg = {crude <= std::min(tight_ab, tight_ba) ? 1.0 : 2.0, g, a, U, A.b->size, B.b->size, dvl, std::min(A.own, B.own), (g + a) / U};
+        }
+      }
+    }
+    return dt;
+  }
+
+  double choose_dt(double max_dt) {
+    if (s.step_bound == StepBound::Approach) return choose_dt_approach(std::min(max_dt, s.max_time_step));
+    return choose_dt_own_size(max_dt);
+  }
+
+  double choose_dt_own_size(double max_dt) const {
     // Each body moves at most max_motion_fraction of its own size per step (spin counted at
     // its rim), so contacts are resolved before any body can pass through a neighbour.
     double dt = std::min(max_dt, s.max_time_step);
@@ -553,8 +824,22 @@ struct Lane::Impl {
       b->w_pre = b->rb->getAngularVelocity();
     }
     const auto t0 = Clock::now();
+    static const bool debug_dt = std::getenv("BREAKSIM_DEBUG_DT") != nullptr;
+    if (debug_dt && bodies.size() > 1) {
+      std::fprintf(stderr, "DT %g %zu", dt, bodies.size());
+      for (double x : dbg) std::fprintf(stderr, " %g", x);
+      std::fprintf(stderr, "\n");
+    }
     world.stepSimulation(dt, 0);  // one internal step of exactly dt
     timing.bullet += seconds_since(t0);
+    timing.collision = world.collision_seconds;
+    timing.solver = world.solver_seconds;
+    for (auto& b : bodies) {
+      if (b->ballistic) continue;
+      const btQuaternion q = b->rb->getOrientation();
+      b->turned += rotation_angle(b->q_last, q);
+      b->q_last = q;
+    }
     t += dt;
     ++nsteps;
     const auto t1 = Clock::now();
@@ -614,6 +899,8 @@ void Lane::relaunch(int id, const Vec3& position, const Vec3& velocity, bool ini
   if (initial_orientation) tf.setBasis(b->basis_at_creation);
   tf.setOrigin(vec_bt(position * units::kLength));
   b->rb->setWorldTransform(tf);
+  b->turned += M_PI;  // any change of orientation turns by at most pi: the pair bounds stay valid
+  b->q_last = b->rb->getOrientation();
   b->rb->setLinearVelocity(vec_bt(velocity * units::kVelocity));
   b->rb->setAngularVelocity(btVector3(0, 0, 0));
   b->rb->activate(true);

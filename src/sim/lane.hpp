@@ -67,6 +67,10 @@ struct FinesRecord {
 /// Timing of a lane's work (wall clock, not part of any result hash) (unit: s).
 struct LaneTiming {
   double bullet = 0.0, breakage = 0.0, fragmenter = 0.0;
+  /// Parts of `bullet`: collision detection (broadphase + narrowphase) and the constraint solver.
+  double collision = 0.0, solver = 0.0;
+  /// Narrowphase calls made and skipped by the separation bound (unit: count).
+  std::uint64_t pairs_processed = 0, pairs_skipped = 0;
 };
 
 /// One Bullet world. Not thread-safe; one lane per thread.

@@ -27,6 +27,20 @@ enum class ContactEnergy {
   CentroidApproach,
 };
 
+/// How the adaptive time step is bounded.
+enum class StepBound {
+  /// Conservative advancement (default): for every pair that can meet within the step (two
+  /// bodies, or a body and the anvil), a bound on the speed at which their gap can close times
+  /// the step stays below the gap (a lower bound: bounding spheres, cached GJK distances, the
+  /// lowest hull vertex above the anvil) plus max_motion_fraction of the smaller body's size.
+  /// Pairs that cannot meet do not limit the step; touching pairs limit their relative motion
+  /// to max_motion_fraction of the smaller size per step.
+  Approach,
+  /// Every body moves at most max_motion_fraction of its own size per step, spin counted at
+  /// its rim (the rule before issue 10).
+  OwnSize,
+};
+
 /// One settings struct for the Bullet world and the breakage layer.
 struct SimSettings {
   // --- time stepping
@@ -37,6 +51,12 @@ struct SimSettings {
   /// The step adapts so that no body moves more than this fraction of its own size in one
   /// step, spin counted at its rim (dimensionless).
   double max_motion_fraction = 0.01;
+  /// What the step bound is measured against (see StepBound).
+  StepBound step_bound = StepBound::Approach;
+  /// Pairs whose cached lower bound on their hull distance (GJK distance at a reference pose
+  /// minus the relative motion since) exceeds Bullet's contact breaking threshold skip the
+  /// narrowphase: it could add no contact point (results identical, measured).
+  bool skip_separated_pairs = true;
   /// Solver iterations per step (dimensionless). Fewer than about 100 leave a face-on
   /// impact of a cube asymmetric (spurious spin: 50 rad/s at 10 iterations).
   int solver_iterations = 100;
