@@ -197,7 +197,8 @@ struct Lane::Impl {
   }
 
   // Creates a body from an exact cell given in some frame F, with F -> world = (R, t).
-  Body& create(const ConvexPolyhedron& cell_in_F, const Mat3& R, const Vec3& tr, double density) {
+  // build = false: recorded only (a collected fragment), not built as a Bullet body.
+  Body& create(const ConvexPolyhedron& cell_in_F, const Mat3& R, const Vec3& tr, double density, bool build = true) {
     const MassProperties mp = mass_properties(cell_in_F);
     if (!(mp.volume > 0)) throw InputError("body with non-positive volume");
     const PrincipalFrame pf = principal_frame(mp.inertia_per_density);
@@ -211,7 +212,7 @@ struct Lane::Impl {
     b->size = sieve_size(b->cell);
     if (static_cast<size_t>(b->id) >= by_id.size()) by_id.resize(static_cast<size_t>(b->id) + 1, nullptr);
     by_id[static_cast<size_t>(b->id)] = b.get();
-    if (collect_progeny) {
+    if (!build) {
       // Recorded, not built: it flies on in closed form from here (the caller sets v0, w0).
       b->ballistic = true;
       b->t_free = t;
@@ -425,7 +426,7 @@ struct Lane::Impl {
 
     double ke_frag = 0;
     for (const fragmenter::Fragment& f : fr.fragments) {
-      Body& nb = create(f.cell, R, c, mat.density);
+      Body& nb = create(f.cell, R, c, mat.density, !collect_progeny);
       nb.parent = parent_id;
       nb.origin = origin;
       nb.generation = gen + 1;

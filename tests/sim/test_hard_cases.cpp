@@ -214,7 +214,18 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // Pinned: changes only when the physics changes (update deliberately, with the reason).
   // 2026-12-12: fragmenter speed-up (initial weights keep seeds in their own cells, bounded Newton
   // steps) changes the fragments, hence the hash (was 0x1bd5c0f02f3ea9d9).
-  EXPECT_EQ(a.state_hash, 0xbe62d2920f98e77fULL) << std::hex << a.state_hash;
+  // Issue 10: the step bound by what a body can reach (StepBound::Approach) takes other steps
+  // after the first impact (was 0xbe62d2920f98e77f; with step_bound = own_size the old value
+  // is reproduced, see Followup.SkippingSeparatedPairsChangesNothing for the skip's part).
+  EXPECT_EQ(a.state_hash, 0xf4839d975bc9f4dbULL) << std::hex << a.state_hash;
+}
+
+TEST(Determinism, OwnSizeStepRuleReproducesThePreviousPinnedHash) {
+  // The separation bound, the sweep-based release and the cached energies of ballistic bodies
+  // change nothing: with the old step rule the hash pinned before issue 10 comes out.
+  DropSpec spec = small_scene(4);
+  spec.settings.step_bound = StepBound::OwnSize;
+  EXPECT_EQ(run_drop(spec, 2).state_hash, 0xbe62d2920f98e77fULL);
 }
 
 }  // namespace

@@ -1,0 +1,222 @@
+// Issue 10 (follow-up phase): the step bound by what a body can hit, the narrowphase skipped
+// for pairs that cannot touch, progeny collected as spawned, one work queue over specs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "scene/drop_scene.hpp"
+#include "scene/materials.hpp"
+#include "sim/drop.hpp"
+#include "sim/lane.hpp"
+
+namespace breaksim::sim {
+namespace {
+
+const model::Material& copper() {
+  static const model::Material m = scene::load_material("copper_ore");
+  return m;
+}
+
+InitialBody cube(double edge, const Vec3& centre, const Vec3& v, double fracture_energy = 1e12) {
+  InitialBody b;
+  b.shape = transformed(make_box(Vec3::Constant(edge / 2)), Mat3::Identity(), centre);
+  b.velocity = v;
+  b.fracture_energy = fracture_energy;
+  return b;
+}
+
+// Lowest point of a body's exact cell (unit: m).
+double lowest_z(const BodyView& b) {
+  double z = INFINITY;
+  for (const Vec3& p : b.local_shape.vertices) z = std::min(z, (b.position + b.rotation * p).z());
+  return z;
+}
+
+TEST(Followup, FreeFragmentFarFromEverythingDoesNotHoldTheStepDown) {
+  // A 0.25 mm fragment at 60 m/s, 20 mm above the anvil, moving sideways: the old rule gives
+  // it f size / v = 0.01 x 0.25 mm / 60 m/s = 4.2e-8 s; nothing is within reach, so the step
+  // is max_time_step.
+  for (StepBound rule : {StepBound::OwnSize, StepBound::Approach}) {
+    SimSettings s;
+    s.step_bound = rule;
+    s.gravity = 0;
+    Lane lane(copper(), s, 1);
+    lane.add(cube(0.25e-3, Vec3(0, 0, 20e-3), Vec3(60, 0, 0)));
+    const double dt = lane.step(1.0);
+    if (rule == StepBound::OwnSize) {
+      EXPECT_NEAR(dt, 0.01 * 0.25e-3 / 60.0, 1e-12 * dt);
+    } else {
+      EXPECT_EQ(dt, s.max_time_step);
+    }
+  }
+}
+
+TEST(Followup, ApproachToTheAnvilPenetratesAtMostTheAllowance) {
+  // Falling onto the anvil, the step shrinks with the gap (conservative advancement): the
+  // hull never goes deeper than max_motion_fraction x size below the anvil top, at 60 m/s
+  // for a 0.25 mm fragment and at 10 m/s for a 5 mm particle, flat and tilted.
+  for (double edge : {0.25e-3, 5e-3}) {
+    for (double tilt : {0.0, 0.5}) {
+      SimSettings s;
+      Lane lane(copper(), s, 3);
+      const double v = edge < 1e-3 ? 60.0 : 10.0;
+      InitialBody b = cube(edge, Vec3::Zero(), Vec3(0, 0, -v));
+      b.shape = transformed(b.shape, Eigen::AngleAxisd(tilt, Vec3(1, 1, 0).normalized()).toRotationMatrix(), Vec3::Zero());
+      double zmin = INFINITY;
+      for (const Vec3& p : b.shape.vertices) zmin = std::min(zmin, p.z());
+      b.shape = transformed(b.shape, Mat3::Identity(), Vec3(0, 0, 2 * edge - zmin));
+      lane.add(b);
+      double deepest = INFINITY;
+      int steps = 0;
+      while (lane.events().empty() && steps < 100000) {
+        lane.step(1.0);
+        ++steps;
+        deepest = std::min(deepest, lowest_z(lane.bodies()[0]));
+      }
+      ASSERT_FALSE(lane.events().empty());
+      const double t_hit = lane.time();
+      while (lane.time() < t_hit + 2 * edge / v) {  // time to cross its own size twice
+        lane.step(1.0);
+        deepest = std::min(deepest, lowest_z(lane.bodies()[0]));
+      }
+      // Allowance: 1 % of the size; the sieve size of a cube is its edge.
+      EXPECT_GE(deepest, -0.01 * edge * (1 + 1e-6)) << "edge " << edge << " tilt " << tilt;
+      EXPECT_LT(deepest, 0.0);  // it did reach the anvil
+      EXPECT_GT(lane.bodies()[0].velocity.z(), 0.0) << "edge " << edge << " tilt " << tilt;  // and bounced
+    }
+  }
+}
+
+TEST(Followup, BodiesMovingAsOneRigidFieldDoNotLimitEachOther) {
+  // Two 0.25 mm cubes in face contact, far above the anvil, with one rigid velocity field
+  // (20 m/s and a spin of 2000 rad/s about z): their relative motion is zero, so the step is
+  // max_time_step, while the old rule gives f size / (v + w size / 2); no energy is created.
+  const double e = 0.25e-3;
+  const Vec3 w(0, 0, 2000);
+  const Vec3 v0(20, 0, 0);
+  for (StepBound rule : {StepBound::OwnSize, StepBound::Approach}) {
+    SimSettings s;
+    s.step_bound = rule;
+    s.gravity = 0;
+    Lane lane(copper(), s, 1, /*with_anvil=*/false);
+    const Vec3 ca(0, -e / 2, 0), cb(0, e / 2, 0);  // field about the origin
+    InitialBody a = cube(e, ca, v0 + w.cross(ca)), b = cube(e, cb, v0 + w.cross(cb));
+    a.angular_velocity = w;
+    b.angular_velocity = w;
+    lane.add(a);
+    lane.add(b);
+    const double e0 = lane.kinetic_energy();
+    const double dt = lane.step(1.0);
+    double dt_min = dt;
+    for (int k = 0; k < 100; ++k) dt_min = std::min(dt_min, lane.step(1.0));
+    if (rule == StepBound::Approach) {
+      EXPECT_EQ(dt_min, s.max_time_step);
+    } else {
+      const double vmax = (v0 + w.cross(ca)).norm();
+      EXPECT_LT(dt_min, 0.01 * e / vmax);
+    }
+    EXPECT_LE(lane.kinetic_energy(), e0 * (1 + 1e-9));
+  }
+}
+
+TEST(Followup, ApproachingPairsStillMeetAtTheClosedFormEnergy) {
+  // Two equal cubes head-on at 10 m/s relative, 2 mm apart: the pair limits the step only as
+  // they close in, and the event gets v^2/8 each.
+  SimSettings s;
+  s.gravity = 0;
+  Lane lane(copper(), s, 1, /*with_anvil=*/false);
+  const double a = 5e-3, v = 10.0;
+  lane.add(cube(a, Vec3::Zero(), Vec3::Zero()));
+  lane.add(cube(a, Vec3(0, 0, a + 2e-3), Vec3(0, 0, -v)));
+  const double first = lane.step(1.0);
+  EXPECT_EQ(first, s.max_time_step);  // 2 mm away: nothing within reach of one step
+  while (lane.events().empty() && lane.time() < 1e-3) lane.step(1.0);
+  ASSERT_EQ(lane.events().size(), 1u);
+  EXPECT_NEAR(lane.events()[0].specific_energy_a, v * v / 8, 1e-6 * v * v);
+  EXPECT_NEAR(lane.events()[0].specific_energy_b, v * v / 8, 1e-6 * v * v);
+}
+
+DropSpec breaking_scene(int count) {
+  scene::DropScene sc = scene::default_drop_scene();
+  sc.spec.count = count;
+  sc.spec.seed = 7;
+  sc.spec.after = 2e-4;
+  sc.spec.settings.d_min = 1e-3;  // few fragments: a short test
+  scene::ImpactChoice c;
+  c.probability = 0.9;
+  scene::apply_impact(sc, c, "test");
+  return sc.spec;
+}
+
+TEST(Followup, SkippingSeparatedPairsChangesNothing) {
+  // The separation bound only skips narrowphase calls that could add no contact point: with
+  // the old step rule the state is bit-identical with and without it.
+  DropSpec spec = breaking_scene(3);
+  spec.settings.step_bound = StepBound::OwnSize;
+  spec.settings.skip_separated_pairs = false;
+  const DropResult plain = run_drop(spec, 2);
+  spec.settings.skip_separated_pairs = true;
+  const DropResult skipping = run_drop(spec, 2);
+  int broken = 0;
+  for (const auto& p : plain.particles) broken += p.broken;
+  ASSERT_GT(broken, 0);
+  EXPECT_EQ(plain.state_hash, skipping.state_hash);
+  EXPECT_EQ(plain.steps, skipping.steps);
+  EXPECT_EQ(plain.timing.pairs_skipped, 0u);
+  EXPECT_GT(skipping.timing.pairs_skipped, skipping.timing.pairs_processed);
+}
+
+TEST(Followup, CollectedProgenyIsTheSpawnedProgeny) {
+  // Collecting the progeny as spawned (no Bullet bodies) records the same fragments (sizes,
+  // masses, positions, velocities) as building them, with the mass ledger exact.
+  std::vector<BodyView> views[2];
+  double ke[2];
+  for (int collect = 0; collect < 2; ++collect) {
+    SimSettings s;
+    s.d_min = 1e-3;
+    Lane lane(copper(), s, 11);
+    lane.set_collect_progeny(collect == 1);
+    InitialBody b = cube(5e-3, Vec3(0, 0, 2.5e-3 + 1e-5), Vec3(0, 0, -20), 10.0);
+    b.size = 5e-3;
+    lane.add(b);
+    while (lane.broken_count() == 0 && lane.time() < 1e-3) lane.step(1.0);
+    ASSERT_EQ(lane.broken_count(), 1);
+    views[collect] = lane.bodies();
+    ke[collect] = lane.kinetic_energy();
+    EXPECT_NEAR(lane.body_mass() + lane.fines_mass(), lane.initial_mass(), 1e-12 * lane.initial_mass());
+    EXPECT_EQ(lane.body_count(), static_cast<int>(views[collect].size()));
+  }
+  ASSERT_EQ(views[0].size(), views[1].size());
+  ASSERT_GT(views[0].size(), 3u);
+  for (size_t k = 0; k < views[0].size(); ++k) {
+    EXPECT_EQ(views[0][k].mass, views[1][k].mass);
+    EXPECT_EQ(views[0][k].size, views[1][k].size);
+    EXPECT_LT((views[0][k].position - views[1][k].position).norm(), 1e-12);
+    EXPECT_LT((views[0][k].velocity - views[1][k].velocity).norm(), 1e-9);
+    EXPECT_TRUE(views[1][k].ballistic);
+  }
+  EXPECT_NEAR(ke[0], ke[1], 1e-9 * ke[0]);
+}
+
+TEST(Followup, OneQueueOverSpecsGivesEachSpecsOwnResult) {
+  DropSpec a = breaking_scene(2), b = breaking_scene(3);
+  b.seed = 8;
+  const std::vector<DropResult> both = run_drops({a, b}, 2);
+  ASSERT_EQ(both.size(), 2u);
+  EXPECT_EQ(both[0].state_hash, run_drop(a, 1).state_hash);
+  EXPECT_EQ(both[1].state_hash, run_drop(b, 2).state_hash);
+  EXPECT_EQ(both[1].particles.size(), 3u);
+  int calls = 0, last = -1;
+  bool monotone = true;
+  run_drops({a, b}, 2, [&](int done, int total) {
+    ++calls;
+    monotone = monotone && done >= last && total == 5;
+    last = done;
+  });
+  EXPECT_TRUE(monotone);
+  EXPECT_EQ(last, 5);
+  EXPECT_LE(calls, 7);  // once per finished lane (and the first and last report), no polling
+}
+
+}  // namespace
+}  // namespace breaksim::sim
