@@ -15,7 +15,10 @@
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
 #include "report/plot.hpp"
+#include "core/size_distribution.hpp"
+#include "core/units.hpp"
 #include "scene/materials.hpp"
+#include "sim/drop.hpp"
 
 namespace breaksim::cli {
 namespace {
@@ -24,6 +27,8 @@ struct StudyOptions {
   std::string materials = "copper_ore,limestone", out = "results/study";
   int particles = 16, energy_count = 6;
   long long seed = 1;
+  bool followup = false;
+  std::string after = "2 ms";
 };
 
 struct Config {
@@ -42,6 +47,8 @@ struct Errors {
   double mass_error = 0;
   double normalised = 0;          // max of each error over its target
 };
+
+int run_followup_study(const StudyOptions& o, const std::vector<model::Material>& mats);
 
 Errors evaluate(const StudyOptions& o, const std::vector<model::Material>& mats, const Config& c) {
   Errors e;
@@ -85,6 +92,7 @@ int run(const StudyOptions& o) {
   std::vector<model::Material> mats;
   std::stringstream ss(o.materials);
   for (std::string item; std::getline(ss, item, ',');) mats.push_back(scene::load_material(item));
+  if (o.followup) return run_followup_study(o, mats);
   StagedDir out(o.out);
 
   const sim::SimSettings d;
@@ -160,6 +168,223 @@ int run(const StudyOptions& o) {
   return 0;
 }
 
+// ---------------------------------------------------------------- follow-up mode
+// Drops at P0 = 50 % of each material followed for `after` past the first impact (with
+// re-breakage), each setting against a reference with a ten times smaller step bound.
+
+// Tolerances of the follow-up against the reference (see the README, "Accuracy of the
+// follow-up"): a setting is within them when every normalised error is <= 1.
+// Counts and energies are pooled over the materials; the distribution gap is the largest.
+constexpr double kTolPsdPoints = 2.0;        // final progeny distribution (fragments + fines)
+constexpr double kTolSecondaryEvents = 0.15; // number of secondary events, relative
+constexpr double kTolSecondaryEnergy = 0.10; // their total energy, relative
+constexpr double kTolRebreaks = 0.25;        // re-breakages, relative to max(reference, 4)
+constexpr double kTolKinetic = 0.05;         // kinetic energy at the end, relative
+constexpr double kTolCreated = 1e-4;         // energy created / impact energy
+
+struct FollowStats {
+  std::vector<double> sieves, passing;  // final progeny, fragments + fines (m, %)
+  int secondary_events = 0;             // events after each lane's first
+  double secondary_energy = 0;          // J
+  int rebreaks = 0;                     // breakages after each lane's first event
+  double kinetic_end = 0, impact = 0, created = 0;  // J
+  double mass_error = 0, wall = 0, cpu = 0;
+  std::uint64_t steps = 0;
+  int broken_first = 0;                 // particles broken at their first impact
+};
+
+struct FollowConfig {
+  std::string name;
+  sim::SimSettings settings;
+};
+
+std::vector<FollowStats> run_followup(const StudyOptions& o, const std::vector<model::Material>& mats,
+                                      const sim::SimSettings& settings, double after) {
+  std::vector<sim::DropSpec> specs;
+  for (const model::Material& m : mats) {
+    scene::DropScene sc = scene::default_drop_scene();
+    sc.spec.material = m;
+    sc.spec.count = o.particles;
+    sc.spec.seed = static_cast<std::uint64_t>(o.seed);
+    sc.spec.after = after;
+    sc.spec.settings = settings;
+    scene::ImpactChoice c;
+    c.probability = 0.5;
+    scene::apply_impact(sc, c, "follow-up study");
+    specs.push_back(sc.spec);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<sim::DropResult> rs = sim::run_drops(specs, 2);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::vector<FollowStats> out;
+  for (size_t m = 0; m < mats.size(); ++m) {
+    const sim::DropResult& r = rs[m];
+    FollowStats f;
+    f.wall = wall;
+    f.cpu = r.lane_cpu_seconds;
+    f.sieves = sqrt2_sieve_series(specs[m].size, specs[m].settings.d_min);
+    std::vector<double> sizes, masses;
+    for (const sim::DropParticle& p : r.particles) {
+      sizes.insert(sizes.end(), p.progeny_sizes.begin(), p.progeny_sizes.end());
+      sizes.insert(sizes.end(), p.fines_sizes.begin(), p.fines_sizes.end());
+      masses.insert(masses.end(), p.progeny_masses.begin(), p.progeny_masses.end());
+      masses.insert(masses.end(), p.fines_masses.begin(), p.fines_masses.end());
+      f.kinetic_end += p.kinetic_energy_end;
+      f.broken_first += p.broken;
+    }
+    f.passing = passing_of(f.sieves, sizes, masses);
+    for (const auto& lane : r.events) {
+      for (size_t k = 0; k < lane.size(); ++k) {
+        if (k > 0) {
+          ++f.secondary_events;
+          f.secondary_energy += lane[k].energy;
+          f.rebreaks += lane[k].broke_a + lane[k].broke_b;
+        }
+      }
+    }
+    f.impact = r.impact_energy;
+    f.created = r.kinetic_energy_created;
+    f.mass_error = r.max_mass_error_relative;
+    f.steps = r.steps;
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+struct FollowErrors {
+  double psd = 0, events = 0, energy = 0, rebreaks = 0, kinetic = 0, created = 0, normalised = 0;
+};
+
+FollowStats totals(const std::vector<FollowStats>& v) {
+  FollowStats t;
+  for (const FollowStats& f : v) {
+    t.secondary_events += f.secondary_events;
+    t.secondary_energy += f.secondary_energy;
+    t.rebreaks += f.rebreaks;
+    t.kinetic_end += f.kinetic_end;
+    t.created += f.created;
+    t.impact += f.impact;
+    t.mass_error = std::max(t.mass_error, f.mass_error);
+    t.steps += f.steps;
+    t.cpu += f.cpu;
+    t.broken_first += f.broken_first;
+    t.wall = f.wall;
+  }
+  return t;
+}
+
+FollowErrors compare(const std::vector<FollowStats>& a, const std::vector<FollowStats>& ref) {
+  FollowErrors e;
+  auto rel = [](double x, double r) { return std::abs(x - r) / std::max(std::abs(r), 1e-300); };
+  for (size_t m = 0; m < a.size(); ++m) {
+    for (size_t k = 0; k < a[m].passing.size(); ++k) e.psd = std::max(e.psd, std::abs(a[m].passing[k] - ref[m].passing[k]));
+  }
+  const FollowStats t = totals(a), r = totals(ref);
+  e.events = rel(t.secondary_events, r.secondary_events);
+  e.energy = rel(t.secondary_energy, r.secondary_energy);
+  e.rebreaks = std::abs(t.rebreaks - r.rebreaks) / std::max(4.0, 1.0 * r.rebreaks);
+  e.kinetic = rel(t.kinetic_end, r.kinetic_end);
+  e.created = t.created / t.impact;
+  e.normalised = std::max({e.psd / kTolPsdPoints, e.events / kTolSecondaryEvents, e.energy / kTolSecondaryEnergy,
+                           e.rebreaks / kTolRebreaks, e.kinetic / kTolKinetic, e.created / kTolCreated});
+  return e;
+}
+
+int run_followup_study(const StudyOptions& o, const std::vector<model::Material>& mats) {
+  const double after = parse_quantity(o.after, Dimension::Time, "--after");
+  if (!(after > 0)) throw InputError("--after: must be positive");
+  StagedDir out(o.out);
+  const sim::SimSettings d;
+  std::vector<FollowConfig> grid{{"default", d}};
+  auto vary = [&](const std::string& name, auto set) {
+    FollowConfig c{name, d};
+    set(c.settings);
+    grid.push_back(c);
+  };
+  for (double f : {0.005, 0.02, 0.05, 0.1}) {
+    std::ostringstream n;
+    n << "max_motion_fraction=" << f;
+    vary(n.str(), [f](sim::SimSettings& s) { s.max_motion_fraction = f; });
+  }
+  vary("step_bound=own_size", [](sim::SimSettings& s) { s.step_bound = sim::StepBound::OwnSize; });
+  vary("max_hull_vertices=16", [](sim::SimSettings& s) { s.max_hull_vertices = 16; });
+  vary("max_hull_vertices=24", [](sim::SimSettings& s) { s.max_hull_vertices = 24; });
+  vary("solver_iterations=50", [](sim::SimSettings& s) { s.solver_iterations = 50; });
+  sim::SimSettings rs = d;
+  rs.max_motion_fraction /= 10;
+  rs.max_time_step /= 10;
+  std::cerr << "study --followup: reference run (step bound / 10)\n";
+  const std::vector<FollowStats> ref = run_followup(o, mats, rs, after);
+
+  std::ostringstream csv;
+  csv << std::setprecision(6)
+      << "config,wall_seconds,cpu_seconds,broken_first_impact,steps,psd_gap_points,secondary_events,secondary_events_error,secondary_energy_J,"
+         "secondary_energy_error,rebreaks,rebreaks_error,kinetic_energy_end_J,kinetic_energy_error,"
+         "energy_created_J,energy_created_relative,mass_error_relative,normalised_error\n";
+  nlohmann::ordered_json j;
+  j["mode"] = "followup";
+  j["after_s"] = after;
+  j["particles_per_material"] = o.particles;
+  j["tolerances"] = {{"psd_points", kTolPsdPoints}, {"secondary_events_relative", kTolSecondaryEvents},
+                     {"secondary_energy_relative", kTolSecondaryEnergy}, {"rebreaks_relative_to_max_ref_4", kTolRebreaks},
+                     {"kinetic_energy_end_relative", kTolKinetic}, {"energy_created_relative", kTolCreated}};
+  const FollowStats rt = totals(ref);
+  j["reference"] = {{"wall_seconds", rt.wall}, {"cpu_seconds", rt.cpu}, {"broken_first_impact", rt.broken_first}, {"steps", rt.steps}, {"secondary_events", rt.secondary_events},
+                    {"secondary_energy_J", rt.secondary_energy}, {"rebreaks", rt.rebreaks},
+                    {"kinetic_energy_end_J", rt.kinetic_end}, {"energy_created_J", rt.created},
+                    {"mass_error_relative", rt.mass_error}};
+  csv << "\"reference (step bound / 10)\"," << rt.wall << "," << rt.cpu << "," << rt.broken_first << "," << rt.steps << ",0," << rt.secondary_events << ",0,"
+      << rt.secondary_energy << ",0," << rt.rebreaks << ",0," << rt.kinetic_end << ",0," << rt.created << ","
+      << rt.created / rt.impact << "," << rt.mass_error << ",0\n";
+  std::vector<double> cost, err;
+  for (const FollowConfig& c : grid) {
+    std::cerr << "study --followup: " << c.name << "\n";
+    const std::vector<FollowStats> st = run_followup(o, mats, c.settings, after);
+    const FollowErrors e = compare(st, ref);
+    const FollowStats t = totals(st);
+    csv << '"' << c.name << "\"," << t.wall << "," << t.cpu << "," << t.broken_first << "," << t.steps << "," << e.psd << "," << t.secondary_events << ","
+        << e.events << "," << t.secondary_energy << "," << e.energy << "," << t.rebreaks << "," << e.rebreaks << ","
+        << t.kinetic_end << "," << e.kinetic << "," << t.created << "," << e.created << "," << t.mass_error << ","
+        << e.normalised << "\n";
+    j["configs"].push_back({{"config", c.name}, {"wall_seconds", t.wall}, {"cpu_seconds", t.cpu},
+                            {"broken_first_impact", t.broken_first}, {"steps", t.steps},
+                            {"psd_gap_points", e.psd}, {"secondary_events", t.secondary_events},
+                            {"secondary_events_error", e.events}, {"secondary_energy_J", t.secondary_energy},
+                            {"secondary_energy_error", e.energy}, {"rebreaks", t.rebreaks},
+                            {"rebreaks_error", e.rebreaks}, {"kinetic_energy_end_J", t.kinetic_end},
+                            {"kinetic_energy_error", e.kinetic}, {"energy_created_J", t.created},
+                            {"energy_created_relative", e.created}, {"mass_error_relative", t.mass_error},
+                            {"normalised_error", e.normalised}, {"within_tolerances", e.normalised <= 1.0}});
+    cost.push_back(t.cpu);
+    err.push_back(std::max(e.normalised, 1e-3));
+  }
+  const auto front = report::pareto_front(cost, err);
+  bool default_on_front = false;
+  for (size_t i : front) {
+    j["pareto_front"].push_back(grid[i].name);
+    default_on_front = default_on_front || i == 0;
+  }
+  j["default_on_pareto_front"] = default_on_front;
+  write_file_atomic(out.file("study.csv"), csv.str());
+  write_file_atomic(out.file("study.json"), j.dump(2) + "\n");
+  report::Chart ch;
+  ch.title = "follow-up: speed against error (" + std::to_string(o.particles) + " drops x " + std::to_string(mats.size()) + " materials, " + o.after + ")";
+  ch.x_label = "CPU time of the lanes (s)";
+  ch.y_label = "normalised error (1 = at tolerance)";
+  ch.log_y = true;
+  report::Series all{"settings", cost, err, {}, {}, report::Series::Points, 0};
+  report::Series pf{"Pareto front", {}, {}, {}, {}, report::Series::LinePoints, 3};
+  for (size_t i : front) {
+    pf.x.push_back(cost[i]);
+    pf.y.push_back(err[i]);
+  }
+  ch.series = {all, pf};
+  report::write_png(ch, out.file("study.png").string());
+  out.commit();
+  std::cerr << "study --followup: results in " << o.out << (default_on_front ? " (default on the Pareto front)\n" : "\n");
+  return 0;
+}
+
 }  // namespace
 
 void add_study_command(CLI::App& app, int& exit_code) {
@@ -170,6 +395,10 @@ void add_study_command(CLI::App& app, int& exit_code) {
   c->add_option("--energy-count", o->energy_count, "Energies per material")->capture_default_str();
   c->add_option("--seed", o->seed, "Random seed")->capture_default_str();
   c->add_option("--out", o->out, "Output folder")->capture_default_str();
+  c->add_flag("--followup", o->followup,
+              "Follow-up mode: drops at P0 = 50 % followed for --after past the first impact, each setting "
+              "against a reference with a 10x smaller step bound");
+  c->add_option("--after", o->after, "Follow-up time after the first impact (--followup)")->capture_default_str();
   c->callback([o, &exit_code] { exit_code = run(*o); });
 }
 

@@ -8,6 +8,8 @@
 #include <mutex>
 #include <thread>
 
+#include <time.h>
+
 #include <Eigen/Geometry>
 
 #include "core/error.hpp"
@@ -23,6 +25,14 @@ Mat3 random_rotation(double u1, double u2, double u3) {
       .normalized()
       .toRotationMatrix();
 }
+
+namespace {
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
 
 DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<ContactEvent>* events_out,
                            std::vector<LaneSnapshot>* snapshots, LaneTiming* timing, double* energy_created,
@@ -96,7 +106,8 @@ DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<Con
     }
   }
   out.end_time = lane.time();
-  if (!out.broken && ke_impact > 0) out.rebound_energy_ratio = lane.kinetic_energy() / ke_impact;
+  out.kinetic_energy_end = lane.kinetic_energy();
+  if (!out.broken && ke_impact > 0) out.rebound_energy_ratio = out.kinetic_energy_end / ke_impact;
   out.steps = lane.steps();
   out.events = static_cast<int>(lane.events().size());
   for (const BodyView& b : lane.bodies()) {
@@ -145,7 +156,7 @@ std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int thread
   std::vector<DropResult> results(specs.size());
   struct LaneExtra {
     LaneTiming timing;
-    double created = 0, mass_err = 0, t_start = 0, t_end = 0;
+    double created = 0, mass_err = 0, t_start = 0, t_end = 0, cpu = 0;
   };
   std::vector<std::vector<LaneExtra>> extra(specs.size());
   for (size_t k = 0; k < specs.size(); ++k) {
@@ -169,10 +180,12 @@ std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int thread
       LaneExtra& x = extra[k][li];
       try {
         x.t_start = std::chrono::duration<double>(SteadyClock::now() - t0).count();
+        const double cpu0 = thread_cpu_seconds();
         results[k].particles[li] =
             run_drop_lane(spec, i, &results[k].events[li], spec.snapshot_interval > 0 ? &results[k].snapshots[li] : nullptr,
                           &x.timing, &x.created, &x.mass_err);
         x.t_end = std::chrono::duration<double>(SteadyClock::now() - t0).count();
+        x.cpu = thread_cpu_seconds() - cpu0;
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(mutex);
         if (error.empty()) error = "drop " + std::to_string(i) + ": " + e.what();
@@ -228,6 +241,7 @@ std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int thread
       r.timing.pairs_processed += x.timing.pairs_processed;
       r.timing.pairs_skipped += x.timing.pairs_skipped;
       r.lane_seconds += x.t_end - x.t_start;
+      r.lane_cpu_seconds += x.cpu;
       first = std::min(first, x.t_start);
       last = std::max(last, x.t_end);
       r.max_bodies = std::max(r.max_bodies, p.max_bodies);

@@ -62,6 +62,8 @@ struct DropParticle {
   double first_impact_time = -1;       ///< (unit: s)
   /// Unbroken particles: kinetic energy at the end of the run / at impact (dimensionless).
   double rebound_energy_ratio = 0;
+  /// Kinetic energy of all bodies of the lane at the end of the run (unit: J).
+  double kinetic_energy_end = 0;
   double end_time = 0;                 ///< (unit: s)
   std::uint64_t steps = 0;
   std::uint64_t state_hash = 0;
@@ -81,6 +83,9 @@ struct DropResult {
   std::uint64_t state_hash = 0;          ///< combines every lane's hash in lane order
   double wall_seconds = 0;
   double lane_seconds = 0;               ///< sum of the lanes' wall times (unit: s)
+  /// Sum of the lanes' thread CPU times (unit: s): a cost measure that other load on the
+  /// machine does not inflate as much as wall time.
+  double lane_cpu_seconds = 0;
   LaneTiming timing;                     ///< summed over lanes (unit: s of CPU)
   int max_bodies = 0;                    ///< largest body count of a lane
   int total_bodies_end = 0;

@@ -723,6 +723,8 @@ struct Lane::Impl {
       items.push_back(it);
       if (!it.active || !anvil) continue;
       // The anvil fills z <= 0 (top face at z = 0): the lowest hull vertex's height bounds the gap.
+      const double U = it.speed + g_dv;
+      if (anvil_mass == 0.0 && it.c.z() - b->radius > U * cap) continue;  // cannot reach the anvil in a step
       double gap = 0.0;
       if (anvil_mass == 0.0) {
         const btVector3 down = b->rb->getWorldTransform().getBasis().transpose() * btVector3(0, 0, -1);
@@ -731,7 +733,6 @@ struct Lane::Impl {
         for (int k = 0; k < b->shape->getNumPoints(); ++k) reach_down = std::max(reach_down, pts[k].dot(down));
         gap = std::max(0.0, it.c.z() - reach_down);
       }
-      const double U = it.speed + g_dv;
       const double a = f * units::length_to_sim(b->size);
       const double pair_dt = U > 0 ? std::max((gap + a) / U, it.own) : INFINITY;
       if (pair_dt < dt) {
@@ -748,6 +749,8 @@ struct Lane::Impl {
         if (!A.active && !B.active) continue;
         const btVector3 dc = A.c - B.c;
         const double reach = (A.speed + B.speed) * cap;
+        const double rr = A.b->radius + B.b->radius + reach;
+        if (std::abs(dc.y()) > rr || std::abs(dc.z()) > rr) continue;  // cheap box test first
         const double sphere_gap = dc.length() - A.b->radius - B.b->radius;
         if (sphere_gap > reach) continue;  // cannot meet within max_time_step
         double g = std::max(0.0, sphere_gap);

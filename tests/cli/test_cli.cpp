@@ -291,6 +291,34 @@ TEST(CliValidate, ReducedValidationHasTheStructureAndIsConsistentWithTheModel) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(CliStudy, FollowupModeComparesEverySettingWithTheReference) {
+  const std::string dir = temp_dir("study_followup");
+  ASSERT_EQ(run("study --followup --materials copper_ore --particles 2 --after 0.1ms --out " + dir).code, 0);
+  const auto rows = lines(read_text(dir + "/study.csv"));
+  ASSERT_GE(rows.size(), 4u);
+  EXPECT_EQ(rows[0].substr(0, 64), "config,wall_seconds,cpu_seconds,broken_first_impact,steps,psd_ga");
+  EXPECT_EQ(rows[1].substr(0, 29), "\"reference (step bound / 10)\"");
+  EXPECT_EQ(rows[2].substr(0, 9), "\"default\"");
+  const auto j = read_text(dir + "/study.json");
+  for (const char* key : {"\"followup\"", "\"tolerances\"", "\"reference\"", "\"pareto_front\"",
+                          "default_on_pareto_front", "secondary_events", "rebreaks", "kinetic_energy_end_J",
+                          "energy_created_relative", "mass_error_relative"}) {
+    EXPECT_NE(j.find(key), std::string::npos) << key;
+  }
+  // The reference takes about ten times the steps of the default.
+  auto steps = [&](const std::string& row) {
+    std::vector<std::string> v;
+    std::stringstream ss(row);
+    for (std::string c; std::getline(ss, c, ',');) v.push_back(c);
+    return std::stod(v[4]);
+  };
+  EXPECT_GT(steps(rows[1]), 5 * steps(rows[2]));
+  EXPECT_EQ(run("study --followup --after 0ms --out " + dir + "_x").code, 2);
+  EXPECT_EQ(run("study --followup --after 2kg --out " + dir + "_x").code, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir + "_x"));
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 
 namespace {
