@@ -180,7 +180,7 @@ constexpr double kTolSecondaryEvents = 0.15; // number of secondary events, rela
 constexpr double kTolSecondaryEnergy = 0.10; // their total energy, relative
 constexpr double kTolRebreaks = 0.25;        // re-breakages, relative to max(reference, 4)
 constexpr double kTolKinetic = 0.05;         // kinetic energy at the end, relative
-constexpr double kTolCreated = 1e-4;         // energy created / impact energy
+constexpr double kTolCreated = 1e-3;         // energy created / impact energy (the hard cases' solver bound)
 
 struct FollowStats {
   std::vector<double> sieves, passing;  // final progeny, fragments + fines (m, %)

@@ -5,9 +5,6 @@
 #include <BulletCollision/NarrowPhaseCollision/btVoronoiSimplexSolver.h>
 
 #include <algorithm>
-#include <array>
-#include <cstdio>
-#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -703,10 +700,8 @@ struct Lane::Impl {
     const double u = v.length() + 0.5 * size * w.length();
     return u > 0 ? s.max_motion_fraction * size / u : INFINITY;
   }
-  std::array<double, 9> dbg{};
   double choose_dt_approach(double cap) {
     double dt = cap;
-    dbg = {-1, 0, 0, 0, 0, 0, 0, 0, 0};
     const double f = s.max_motion_fraction;
     const double g_dv = s.gravity * units::kAcceleration * cap;  // speed gravity adds in a step
     items.clear();
@@ -735,10 +730,7 @@ struct Lane::Impl {
       }
       const double a = f * units::length_to_sim(b->size);
       const double pair_dt = U > 0 ? std::max((gap + a) / U, it.own) : INFINITY;
-      if (pair_dt < dt) {
-        dt = pair_dt;
-        dbg = {0, gap, a, U, b->size, 0, it.v.length(), it.own, 0};
-      }
+      dt = std::min(dt, pair_dt);
     }
     std::sort(items.begin(), items.end(),
               [](const Item& p, const Item& q) { return p.lo < q.lo || (p.lo == q.lo && p.b->id < q.b->id); });
@@ -769,10 +761,7 @@ struct Lane::Impl {
         const double tight_ba = (dv - A.w.cross(dc)).length() + (A.w - B.w).length() * B.b->radius + A.w.length() * drift;
         const double U = std::min({crude, tight_ab, tight_ba});
         const double pair_dt = U > 0 ? std::max((g + a) / U, std::min(A.own, B.own)) : INFINITY;
-        if (pair_dt < dt) {
-          dt = pair_dt;
-          dbg = {crude <= std::min(tight_ab, tight_ba) ? 1.0 : 2.0, g, a, U, A.b->size, B.b->size, dvl, std::min(A.own, B.own), (g + a) / U};
-        }
+        dt = std::min(dt, pair_dt);
       }
     }
     return dt;
@@ -828,12 +817,6 @@ struct Lane::Impl {
       b->w_pre = b->rb->getAngularVelocity();
     }
     const auto t0 = Clock::now();
-    static const bool debug_dt = std::getenv("BREAKSIM_DEBUG_DT") != nullptr;
-    if (debug_dt && bodies.size() > 1) {
-      std::fprintf(stderr, "DT %g %zu", dt, bodies.size());
-      for (double x : dbg) std::fprintf(stderr, " %g", x);
-      std::fprintf(stderr, "\n");
-    }
     world.stepSimulation(dt, 0);  // one internal step of exactly dt
     timing.bullet += seconds_since(t0);
     timing.collision = world.collision_seconds;
