@@ -636,7 +636,10 @@ struct Lane::Impl {
     const double need = m->getContactBreakingThreshold() * (1 + 1e-6) + 1e-9 * (a.radius + b.radius);
     if (bound_now(e, a, b) > need) return true;
     double d = A && B ? (a.c - b.c).length() - a.radius - b.radius : -1.0;
-    if (!(d > need)) d = gjk_distance(o0, o1);
+    if (!(d > need)) {
+      d = gjk_distance(o0, o1);
+      ++timing.pairs_probed;
+    }
     e.distance = d;
     e.ca = a.c;
     e.cb = b.c;

@@ -71,6 +71,8 @@ struct LaneTiming {
   double collision = 0.0, solver = 0.0;
   /// Narrowphase calls made and skipped by the separation bound (unit: count).
   std::uint64_t pairs_processed = 0, pairs_skipped = 0;
+  /// GJK distance queries made to refresh the separation bounds (unit: count).
+  std::uint64_t pairs_probed = 0;
 };
 
 /// One Bullet world. Not thread-safe; one lane per thread.
