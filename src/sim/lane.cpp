@@ -1,6 +1,8 @@
 #include "sim/lane.hpp"
 
 #include <btBulletDynamicsCommon.h>
+#include <BulletCollision/NarrowPhaseCollision/btGjkPairDetector.h>
+#include <BulletCollision/NarrowPhaseCollision/btVoronoiSimplexSolver.h>
 
 #include <algorithm>
 #include <chrono>
@@ -10,6 +12,7 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
@@ -39,6 +42,43 @@ Mat3 from_bt(const btMatrix3x3& m) {
 /// Contact stiffness k = Y / (1 - nu^2) (model-notes.md); infinite for a rigid anvil.
 double stiffness(double Y, double nu) { return Y > 0 ? Y / (1.0 - nu * nu) : INFINITY; }
 
+// The Bullet world, timing its collision detection and its solver (both virtual steps of
+// btDiscreteDynamicsWorld::internalSingleStepSimulation).
+class TimedWorld : public btDiscreteDynamicsWorld {
+public:
+  using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
+  double collision_seconds = 0, solver_seconds = 0;
+  void performDiscreteCollisionDetection() override {
+    const auto t0 = Clock::now();
+    btDiscreteDynamicsWorld::performDiscreteCollisionDetection();
+    collision_seconds += seconds_since(t0);
+  }
+  void solveConstraints(btContactSolverInfo& info) override {
+    const auto t0 = Clock::now();
+    btDiscreteDynamicsWorld::solveConstraints(info);
+    solver_seconds += seconds_since(t0);
+  }
+};
+
+// A dispatcher that knows its lane (for the near callback; no global state).
+class LaneDispatcher : public btCollisionDispatcher {
+public:
+  explicit LaneDispatcher(btCollisionConfiguration* c) : btCollisionDispatcher(c) {}
+  void* lane = nullptr;
+};
+
+// Rotation angle between two orientations (rad), rounded up.
+double rotation_angle(const btQuaternion& a, const btQuaternion& b) {
+  const btQuaternion r = a.inverse() * b;
+  const double xyz = std::sqrt(r.x() * r.x() + r.y() * r.y() + r.z() * r.z());
+  return 2.0 * std::atan2(xyz, std::abs(r.w())) * (1 + 1e-12) + 1e-15;
+}
+
+std::uint64_t pair_key(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a + 1)) << 32) | static_cast<std::uint32_t>(b + 1);
+}
+
 }  // namespace
 
 struct Lane::Impl {
@@ -58,9 +98,16 @@ struct Lane::Impl {
     double t_free = 0.0;               // s
     Vec3 x0 = Vec3::Zero(), v0 = Vec3::Zero(), w0 = Vec3::Zero();  // SI at t_free
     Mat3 R0 = Mat3::Identity();
+    double e_ballistic = 0.0;          // J: kinetic + potential at t_free (constant in closed form)
     btMatrix3x3 basis_at_creation;     // orientation when created (for scripted relaunches)
     std::unique_ptr<btConvexHullShape> shape;
     std::unique_ptr<btRigidBody> rb;
+    // For the step bound and the pair separation bound (sim units): largest distance of a
+    // collision-hull vertex from the centroid, the rotation angle accumulated over the run
+    // (rad, from the actual orientations, split-impulse turns included) and the last orientation.
+    double radius = 0.0;
+    double turned = 0.0;
+    btQuaternion q_last{0, 0, 0, 1};
     // Velocities before the current step (sim units).
     btVector3 v_pre{0, 0, 0}, w_pre{0, 0, 0};
   };
@@ -72,10 +119,19 @@ struct Lane::Impl {
   double L_anvil;  // anvil half size (m)
 
   btDefaultCollisionConfiguration config;
-  btCollisionDispatcher dispatcher{&config};
+  LaneDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   btSequentialImpulseConstraintSolver solver;
-  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  TimedWorld world{&dispatcher, &broadphase, &solver, &config};
+  // Per pair of bodies (key: pair_key of the ids, the anvil -1): a lower bound on the distance
+  // of the raw hulls at a reference pose, with the centroids and accumulated rotations then.
+  struct PairBound {
+    double distance = -1.0;  // sim units; < 0: touching or unknown
+    btVector3 ca{0, 0, 0}, cb{0, 0, 0};
+    double turned_a = 0.0, turned_b = 0.0;
+  };
+  std::unordered_map<std::uint64_t, PairBound> pair_bounds;
+  btManifoldArray manifold_scratch;
   std::unique_ptr<btBoxShape> anvil_shape;
   std::unique_ptr<btRigidBody> anvil;
   double anvil_mass = 0.0;
@@ -93,6 +149,8 @@ struct Lane::Impl {
   std::vector<int> touching;                        // per body index: touching anything
   int broken = 0;
   LaneTiming timing;
+  std::vector<Body*> by_id;  // id -> body (nullptr once broken)
+  bool collect_progeny = false;
 
   Impl(const model::Material& m, const SimSettings& st, std::uint64_t sd, bool with_anvil, double half, double amass)
       : mat(m), s(st), seed(sd), rng(splitmix64(sd)), L_anvil(half), anvil_mass(amass) {
@@ -105,6 +163,8 @@ struct Lane::Impl {
     si.m_linearSlop = 0;
     // Bullet's residual is the largest squared velocity change of a row in an iteration (sim units).
     si.m_leastSquaresResidualThreshold = std::pow(units::velocity_to_sim(s.solver_tolerance), 2);
+    dispatcher.lane = this;
+    dispatcher.setNearCallback(&Impl::near_callback);
     if (with_anvil) {
       const double h = units::length_to_sim(half);
       // Top face at z = 0; thickness h/2.
@@ -134,7 +194,8 @@ struct Lane::Impl {
   }
 
   // Creates a body from an exact cell given in some frame F, with F -> world = (R, t).
-  Body& create(const ConvexPolyhedron& cell_in_F, const Mat3& R, const Vec3& tr, double density) {
+  // build = false: recorded only (a collected fragment), not built as a Bullet body.
+  Body& create(const ConvexPolyhedron& cell_in_F, const Mat3& R, const Vec3& tr, double density, bool build = true) {
     const MassProperties mp = mass_properties(cell_in_F);
     if (!(mp.volume > 0)) throw InputError("body with non-positive volume");
     const PrincipalFrame pf = principal_frame(mp.inertia_per_density);
@@ -146,6 +207,18 @@ struct Lane::Impl {
     b->cell = cell_in_F;
     for (Vec3& v : b->cell.vertices) v = pf.axes.transpose() * (v - mp.centroid);
     b->size = sieve_size(b->cell);
+    if (static_cast<size_t>(b->id) >= by_id.size()) by_id.resize(static_cast<size_t>(b->id) + 1, nullptr);
+    by_id[static_cast<size_t>(b->id)] = b.get();
+    if (!build) {
+      // Recorded, not built: it flies on in closed form from here (the caller sets v0, w0).
+      b->ballistic = true;
+      b->t_free = t;
+      b->R0 = R * pf.axes;
+      b->x0 = R * mp.centroid + tr;
+      b->basis_at_creation = mat_bt(b->R0);
+      bodies.push_back(std::move(b));
+      return *bodies.back();
+    }
     const ConvexPolyhedron hull = simplify_hull(b->cell, s.max_hull_vertices);
     b->shape = std::make_unique<btConvexHullShape>();
     for (const Vec3& v : hull.vertices) b->shape->addPoint(vec_bt(v * units::kLength), false);
@@ -165,6 +238,9 @@ struct Lane::Impl {
     ci.m_friction = std::sqrt(s.friction);
     b->rb = std::make_unique<btRigidBody>(ci);
     b->rb->setUserIndex(b->id);
+    b->rb->setUserPointer(b.get());
+    for (const Vec3& v : hull.vertices) b->radius = std::max(b->radius, units::length_to_sim(v.norm()));
+    b->q_last = b->rb->getOrientation();
     b->rb->setContactProcessingThreshold(0);
     b->rb->setSleepingThresholds(0, 0);  // sleeping is decided here (rest_time), not by Bullet's timer
     b->rb->setCcdMotionThreshold(units::length_to_sim(0.25 * b->size));
@@ -174,13 +250,11 @@ struct Lane::Impl {
     return *bodies.back();
   }
 
-  Body* find(int id) {
-    for (auto& b : bodies)
-      if (b->id == id) return b.get();
-    return nullptr;
-  }
+  Body* find(int id) { return id >= 0 && static_cast<size_t>(id) < by_id.size() ? by_id[static_cast<size_t>(id)] : nullptr; }
 
-  Vec3 centroid(const Body& b) const { return from_bt(b.rb->getCenterOfMassPosition()) / units::kLength; }
+  Vec3 centroid(const Body& b) const {
+    return b.rb ? Vec3(from_bt(b.rb->getCenterOfMassPosition()) / units::kLength) : state(b).x;
+  }
 
   struct State {
     Vec3 x, v, w;  // SI
@@ -205,8 +279,36 @@ struct Lane::Impl {
 
   // Takes bodies that separated from everything out of the Bullet world: they fly on in closed
   // form. Separated: no contact, no other body's box within 10 % of its size, and moving up
-  // or off the anvil.
+  // or off the anvil. The box test is a sweep over the boxes sorted by their lower x bound:
+  // O(N log N + candidates) per step instead of O(N^2). Bodies are visited and released in
+  // creation order, and a body released earlier in the pass no longer counts as a neighbour,
+  // exactly as in a plain double loop.
+  struct Box {
+    btVector3 lo, hi;
+    Body* b;
+  };
+  std::vector<Box> boxes;  // reused between steps
   void release_separated() {
+    bool any = false;
+    for (auto& b : bodies) {
+      if (b->ballistic || !b->rb->isActive() || touches(*b)) continue;
+      any = true;
+      break;
+    }
+    if (!any) return;
+    boxes.clear();
+    double widest = 0;
+    for (auto& b : bodies) {
+      if (b->ballistic) continue;
+      Box x;
+      b->rb->getAabb(x.lo, x.hi);
+      x.b = b.get();
+      widest = std::max(widest, x.hi.x() - x.lo.x());
+      boxes.push_back(x);
+    }
+    std::sort(boxes.begin(), boxes.end(), [](const Box& p, const Box& q) {
+      return p.lo.x() < q.lo.x() || (p.lo.x() == q.lo.x() && p.b->id < q.b->id);
+    });
     for (auto& b : bodies) {
       if (b->ballistic || !b->rb->isActive() || touches(*b)) continue;
       const State st = state(*b);
@@ -215,11 +317,14 @@ struct Lane::Impl {
       btVector3 lo, hi;
       b->rb->getAabb(lo, hi);
       const double gap = units::length_to_sim(0.1 * b->size);
+      // Candidates: lower x bound in [lo.x - gap - widest, hi.x + gap].
+      const double x_from = lo.x() - gap - widest, x_to = hi.x() + gap;
+      auto it = std::lower_bound(boxes.begin(), boxes.end(), x_from, [](const Box& p, double x) { return p.lo.x() < x; });
       bool alone = true;
-      for (const auto& o : bodies) {
-        if (o.get() == b.get() || o->ballistic) continue;
-        btVector3 olo, ohi;
-        o->rb->getAabb(olo, ohi);
+      for (; it != boxes.end() && it->lo.x() <= x_to; ++it) {
+        const Body* o = it->b;
+        if (o == b.get() || o->ballistic) continue;
+        const btVector3 &olo = it->lo, &ohi = it->hi;
         if (lo.x() - gap <= ohi.x() && olo.x() <= hi.x() + gap && lo.y() - gap <= ohi.y() && olo.y() <= hi.y() + gap &&
             lo.z() - gap <= ohi.z() && olo.z() <= hi.z() + gap) {
           alone = false;
@@ -234,6 +339,7 @@ struct Lane::Impl {
       b->v0 = st.v;
       b->w0 = st.w;
       b->R0 = st.R;
+      b->e_ballistic = kinetic_energy(*b) + b->mass * s.gravity * st.x.z();
       world.removeRigidBody(b->rb.get());
     }
   }
@@ -257,9 +363,11 @@ struct Lane::Impl {
     return 0.5 * b.mass * st.v.squaredNorm() + 0.5 * w.cwiseProduct(w).dot(b.inertia_diag);
   }
 
+  // Ballistic bodies carry their energy at release: constant in closed form, no per-step pose.
   double mechanical_energy() const {
     double e = 0;
-    for (const auto& b : bodies) e += kinetic_energy(*b) + b->mass * s.gravity * state(*b).x.z();
+    for (const auto& b : bodies)
+      e += b->ballistic ? b->e_ballistic : kinetic_energy(*b) + b->mass * s.gravity * state(*b).x.z();
     return e;
   }
 
@@ -308,13 +416,14 @@ struct Lane::Impl {
     const int parent_id = b.id, origin = b.origin, gen = b.generation;
     const double parent_E_ratio = b.E0 > 0 ? b.En / b.E0 : 1.0;
     world.removeRigidBody(b.rb.get());
+    by_id[static_cast<size_t>(b.id)] = nullptr;
     const auto it = std::find_if(bodies.begin(), bodies.end(), [&](const auto& x) { return x.get() == &b; });
     std::unique_ptr<Body> dead = std::move(*it);
     bodies.erase(it);
 
     double ke_frag = 0;
     for (const fragmenter::Fragment& f : fr.fragments) {
-      Body& nb = create(f.cell, R, c, mat.density);
+      Body& nb = create(f.cell, R, c, mat.density, !collect_progeny);
       nb.parent = parent_id;
       nb.origin = origin;
       nb.generation = gen + 1;
@@ -324,11 +433,19 @@ struct Lane::Impl {
       nb.En = nb.E0;
       const Vec3 cf = centroid(nb);
       const Vec3 vf = v + w.cross(cf - c);
-      nb.rb->setLinearVelocity(vec_bt(vf * units::kVelocity));
-      nb.rb->setAngularVelocity(vec_bt(w));
-      nb.v_pre = nb.rb->getLinearVelocity();
-      nb.w_pre = nb.rb->getAngularVelocity();
+      if (nb.rb) {
+        nb.rb->setLinearVelocity(vec_bt(vf * units::kVelocity));
+        nb.rb->setAngularVelocity(vec_bt(w));
+        nb.v_pre = nb.rb->getLinearVelocity();
+        nb.w_pre = nb.rb->getAngularVelocity();
+      } else {
+        nb.v0 = vf;
+        nb.w0 = w;
+        nb.v_pre = vec_bt(vf * units::kVelocity);
+        nb.w_pre = vec_bt(w);
+      }
       ke_frag += kinetic_energy(nb);
+      if (!nb.rb) nb.e_ballistic = kinetic_energy(nb) + nb.mass * s.gravity * cf.z();
     }
     FinesRecord rec;
     rec.origin = origin;
@@ -452,7 +569,213 @@ struct Lane::Impl {
     for (auto& [key, tc] : now) in_contact[key] = true;
   }
 
-  double choose_dt(double max_dt) const {
+  // --- pair separation bound (narrowphase skipping)
+  // The anvil's part of a pair: static, so no motion (a dynamic anvil disables the bound).
+  struct Side {
+    btVector3 c{0, 0, 0};
+    double turned = 0.0, radius = 0.0;
+  };
+  Side side(const btCollisionObject* o) const {
+    const Body* b = static_cast<const Body*>(o->getUserPointer());
+    if (!b) return {o->getWorldTransform().getOrigin(), 0.0, 0.0};
+    return {b->rb->getCenterOfMassPosition(), b->turned, b->radius};
+  }
+  // Lower bound now on the raw-hull distance of a pair from its cached bound: every point of a
+  // body moves at most |centroid displacement| + (angle turned) x radius (chord <= arc).
+  static double bound_now(const PairBound& e, const Side& a, const Side& b) {
+    if (!(e.distance >= 0)) return -1.0;
+    const double linear = ((a.c - e.ca) - (b.c - e.cb)).length();
+    return e.distance - linear - (a.turned - e.turned_a) * a.radius - (b.turned - e.turned_b) * b.radius;
+  }
+  // Raw-hull distance by GJK (as btConvexConvexAlgorithm measures it: margins added back, a
+  // box's margin is inside its extents); -1 when the hulls overlap or GJK gives no answer.
+  static double gjk_distance(const btCollisionObject* o0, const btCollisionObject* o1) {
+    const auto* s0 = static_cast<const btConvexShape*>(o0->getCollisionShape());
+    const auto* s1 = static_cast<const btConvexShape*>(o1->getCollisionShape());
+    btVoronoiSimplexSolver simplex;
+    btGjkPairDetector gjk(s0, s1, &simplex, nullptr);
+    btGjkPairDetector::ClosestPointInput in;
+    in.m_transformA = o0->getWorldTransform();
+    in.m_transformB = o1->getWorldTransform();
+    in.m_maximumDistanceSquared = BT_LARGE_FLOAT;
+    struct Result : btDiscreteCollisionDetectorInterface::Result {
+      bool found = false;
+      double depth = 0.0;
+      void setShapeIdentifiersA(int, int) override {}
+      void setShapeIdentifiersB(int, int) override {}
+      void addContactPoint(const btVector3&, const btVector3&, btScalar d) override {
+        found = true;
+        depth = d;
+      }
+    } r;
+    gjk.getClosestPoints(in, r, nullptr);
+    if (!r.found) return -1.0;
+    const double m0 = s0->getShapeType() == BOX_SHAPE_PROXYTYPE ? 0.0 : s0->getMargin();
+    const double m1 = s1->getShapeType() == BOX_SHAPE_PROXYTYPE ? 0.0 : s1->getMargin();
+    const double d = r.depth + m0 + m1;
+    return d > 0 ? d : -1.0;
+  }
+  // True when the narrowphase of this pair could add no contact point: its manifold is empty
+  // and a lower bound on its raw-hull distance exceeds the contact breaking threshold (Bullet
+  // adds a point only below that distance). The bound is refreshed (bounding spheres, then
+  // GJK) when the motion since the last refresh has used it up.
+  bool separated(const btCollisionObject* o0, const btCollisionObject* o1, btCollisionAlgorithm* alg) {
+    manifold_scratch.resizeNoInitialize(0);
+    alg->getAllContactManifolds(manifold_scratch);
+    if (manifold_scratch.size() != 1) return false;  // not created yet: let Bullet create it first
+    const btPersistentManifold* m = manifold_scratch[0];
+    const Body* A = static_cast<const Body*>(o0->getUserPointer());
+    const Body* B = static_cast<const Body*>(o1->getUserPointer());
+    if ((!A || !B) && anvil_mass > 0) return false;  // a moving anvil: no bound
+    PairBound& e = pair_bounds[pair_key(A ? A->id : -1, B ? B->id : -1)];
+    if (m->getNumContacts() > 0) {
+      e.distance = -1.0;
+      return false;
+    }
+    const Side a = side(o0), b = side(o1);
+    const double need = m->getContactBreakingThreshold() * (1 + 1e-6) + 1e-9 * (a.radius + b.radius);
+    if (bound_now(e, a, b) > need) return true;
+    double d = A && B ? (a.c - b.c).length() - a.radius - b.radius : -1.0;
+    if (!(d > need)) {
+      d = gjk_distance(o0, o1);
+      ++timing.pairs_probed;
+    }
+    e.distance = d;
+    e.ca = a.c;
+    e.cb = b.c;
+    e.turned_a = a.turned;
+    e.turned_b = b.turned;
+    return d > need;
+  }
+  // Bullet's default near callback with the separation bound in front of the narrowphase.
+  static void near_callback(btBroadphasePair& pair, btCollisionDispatcher& d, const btDispatcherInfo& info) {
+    Impl* self = static_cast<Impl*>(static_cast<LaneDispatcher&>(d).lane);
+    auto* o0 = static_cast<btCollisionObject*>(pair.m_pProxy0->m_clientObject);
+    auto* o1 = static_cast<btCollisionObject*>(pair.m_pProxy1->m_clientObject);
+    if (!d.needsCollision(o0, o1)) return;
+    btCollisionObjectWrapper w0(nullptr, o0->getCollisionShape(), o0, o0->getWorldTransform(), -1, -1);
+    btCollisionObjectWrapper w1(nullptr, o1->getCollisionShape(), o1, o1->getWorldTransform(), -1, -1);
+    if (!pair.m_algorithm) pair.m_algorithm = d.findAlgorithm(&w0, &w1, nullptr, BT_CONTACT_POINT_ALGORITHMS);
+    if (!pair.m_algorithm) return;
+    if (self->s.skip_separated_pairs && self->separated(o0, o1, pair.m_algorithm)) {
+      ++self->timing.pairs_skipped;
+      return;
+    }
+    ++self->timing.pairs_processed;
+    btManifoldResult result(&w0, &w1);
+    if (info.m_dispatchFunc == btDispatcherInfo::DISPATCH_DISCRETE) {
+      pair.m_algorithm->processCollision(&w0, &w1, info, &result);
+    } else {
+      const btScalar toi = pair.m_algorithm->calculateTimeOfImpact(o0, o1, info, &result);
+      if (info.m_timeOfImpact > toi) info.m_timeOfImpact = toi;
+    }
+  }
+
+  // --- time step
+  // StepBound::Approach, all in sim units. The rule before issue 10 (every body moves at most
+  // max_motion_fraction f of its own size per step, spin at its rim) is kept only for bodies
+  // that can reach something within the step. For a pair (two bodies, or a body and the
+  // anvil) with a lower bound g on its gap (bounding spheres, the cached GJK bound, the lowest
+  // hull vertex above the anvil) and a bound U on the speed at which that gap can close, the
+  // pair allows the larger of
+  //   (g + a) / U                  a = f x the smaller size: it penetrates by at most a, and
+  //   min(own step of each body)   the old rule for both bodies;
+  // the lane's step is the smallest over all pairs that can meet within max_time_step. A body
+  // far from everything (and pairs moving together) no longer holds the step down, and the
+  // step is never smaller than the old rule's. U is the smallest of three bounds on the rate
+  // at which the distance of two rigid bodies (velocities v, spins w, centroids c, radii r
+  // of the hulls about the centroids) can decrease:
+  //   |v_A - v_B| + |w_A| r_A + |w_B| r_B   (any two points), and, for both labellings,
+  //   |v_A - v_B - w_B x (c_A - c_B)| + |w_A - w_B| r_A + |w_B| (|v_A - v_B| dt_max + g + a)
+  // (the two rigid fields differ by the first two terms at a point of A; the witness point of
+  // B is at most the distance away, and the centroids drift by |v_A - v_B| dt). Fragments
+  // spawned with one rigid field have a zero first term: they do not limit each other until
+  // they interact.
+  struct Item {
+    Body* b;
+    btVector3 c, v, w;
+    double lo, hi, speed, own;
+    bool active;
+  };
+  std::vector<Item> items;  // reused between steps
+  double own_step(const Body& b, const btVector3& v, const btVector3& w) const {
+    const double size = units::length_to_sim(b.size);
+    const double u = v.length() + 0.5 * size * w.length();
+    return u > 0 ? s.max_motion_fraction * size / u : INFINITY;
+  }
+  double choose_dt_approach(double cap) {
+    double dt = cap;
+    const double f = s.max_motion_fraction;
+    const double g_dv = s.gravity * units::kAcceleration * cap;  // speed gravity adds in a step
+    items.clear();
+    for (const auto& bp : bodies) {
+      Body* b = bp.get();
+      if (b->ballistic) continue;
+      Item it{b, b->rb->getCenterOfMassPosition(), b->rb->getLinearVelocity(), b->rb->getAngularVelocity(), 0, 0, 0, 0,
+              b->rb->isActive()};
+      it.speed = it.v.length() + it.w.length() * b->radius;
+      it.own = it.active ? own_step(*b, it.v, it.w) : INFINITY;
+      const double reach = b->radius + it.speed * cap;
+      it.lo = it.c.x() - reach;
+      it.hi = it.c.x() + reach;
+      items.push_back(it);
+      if (!it.active || !anvil) continue;
+      // The anvil fills z <= 0 (top face at z = 0): the lowest hull vertex's height bounds the gap.
+      const double U = it.speed + g_dv;
+      if (anvil_mass == 0.0 && it.c.z() - b->radius > U * cap) continue;  // cannot reach the anvil in a step
+      double gap = 0.0;
+      if (anvil_mass == 0.0) {
+        const btVector3 down = b->rb->getWorldTransform().getBasis().transpose() * btVector3(0, 0, -1);
+        const btVector3* pts = b->shape->getUnscaledPoints();
+        double reach_down = -INFINITY;
+        for (int k = 0; k < b->shape->getNumPoints(); ++k) reach_down = std::max(reach_down, pts[k].dot(down));
+        gap = std::max(0.0, it.c.z() - reach_down);
+      }
+      const double a = f * units::length_to_sim(b->size);
+      const double pair_dt = U > 0 ? std::max((gap + a) / U, it.own) : INFINITY;
+      dt = std::min(dt, pair_dt);
+    }
+    std::sort(items.begin(), items.end(),
+              [](const Item& p, const Item& q) { return p.lo < q.lo || (p.lo == q.lo && p.b->id < q.b->id); });
+    for (size_t i = 0; i < items.size(); ++i) {
+      const Item& A = items[i];
+      for (size_t j = i + 1; j < items.size() && items[j].lo <= A.hi; ++j) {
+        const Item& B = items[j];
+        if (!A.active && !B.active) continue;
+        const btVector3 dc = A.c - B.c;
+        const double reach = (A.speed + B.speed) * cap;
+        const double rr = A.b->radius + B.b->radius + reach;
+        if (std::abs(dc.y()) > rr || std::abs(dc.z()) > rr) continue;  // cheap box test first
+        const double sphere_gap = dc.length() - A.b->radius - B.b->radius;
+        if (sphere_gap > reach) continue;  // cannot meet within max_time_step
+        double g = std::max(0.0, sphere_gap);
+        if (s.skip_separated_pairs) {
+          const auto e = pair_bounds.find(pair_key(A.b->id, B.b->id));
+          if (e != pair_bounds.end()) {
+            g = std::max(g, bound_now(e->second, {A.c, A.b->turned, A.b->radius}, {B.c, B.b->turned, B.b->radius}));
+          }
+        }
+        const btVector3 dv = A.v - B.v;
+        const double a = f * units::length_to_sim(std::min(A.b->size, B.b->size));
+        const double dvl = dv.length();
+        const double crude = dvl + A.w.length() * A.b->radius + B.w.length() * B.b->radius;
+        const double drift = dvl * cap + g + a;
+        const double tight_ab = (dv - B.w.cross(dc)).length() + (A.w - B.w).length() * A.b->radius + B.w.length() * drift;
+        const double tight_ba = (dv - A.w.cross(dc)).length() + (A.w - B.w).length() * B.b->radius + A.w.length() * drift;
+        const double U = std::min({crude, tight_ab, tight_ba});
+        const double pair_dt = U > 0 ? std::max((g + a) / U, std::min(A.own, B.own)) : INFINITY;
+        dt = std::min(dt, pair_dt);
+      }
+    }
+    return dt;
+  }
+
+  double choose_dt(double max_dt) {
+    if (s.step_bound == StepBound::Approach) return choose_dt_approach(std::min(max_dt, s.max_time_step));
+    return choose_dt_own_size(max_dt);
+  }
+
+  double choose_dt_own_size(double max_dt) const {
     // Each body moves at most max_motion_fraction of its own size per step (spin counted at
     // its rim), so contacts are resolved before any body can pass through a neighbour.
     double dt = std::min(max_dt, s.max_time_step);
@@ -494,12 +817,21 @@ struct Lane::Impl {
       throw InputError(m.str());
     }
     for (auto& b : bodies) {
+      if (b->ballistic) continue;
       b->v_pre = b->rb->getLinearVelocity();
       b->w_pre = b->rb->getAngularVelocity();
     }
     const auto t0 = Clock::now();
     world.stepSimulation(dt, 0);  // one internal step of exactly dt
     timing.bullet += seconds_since(t0);
+    timing.collision = world.collision_seconds;
+    timing.solver = world.solver_seconds;
+    for (auto& b : bodies) {
+      if (b->ballistic) continue;
+      const btQuaternion q = b->rb->getOrientation();
+      b->turned += rotation_angle(b->q_last, q);
+      b->q_last = q;
+    }
     t += dt;
     ++nsteps;
     const auto t1 = Clock::now();
@@ -550,6 +882,7 @@ int Lane::add(const InitialBody& ib) {
 void Lane::relaunch(int id, const Vec3& position, const Vec3& velocity, bool initial_orientation) {
   Impl::Body* b = impl_->find(id);
   if (!b) throw std::invalid_argument("relaunch: no such body");
+  if (!b->rb) throw std::invalid_argument("relaunch: a collected fragment is not simulated");
   btTransform tf = b->rb->getWorldTransform();
   if (b->ballistic) {  // back into the Bullet world, in its current orientation
     tf.setBasis(mat_bt(impl_->state(*b).R));
@@ -559,6 +892,8 @@ void Lane::relaunch(int id, const Vec3& position, const Vec3& velocity, bool ini
   if (initial_orientation) tf.setBasis(b->basis_at_creation);
   tf.setOrigin(vec_bt(position * units::kLength));
   b->rb->setWorldTransform(tf);
+  b->turned += M_PI;  // any change of orientation turns by at most pi: the pair bounds stay valid
+  b->q_last = b->rb->getOrientation();
   b->rb->setLinearVelocity(vec_bt(velocity * units::kVelocity));
   b->rb->setAngularVelocity(btVector3(0, 0, 0));
   b->rb->activate(true);
@@ -585,6 +920,9 @@ double Lane::energy_created() const { return impl_->energy_created; }
 double Lane::replacement_energy_created() const { return impl_->replacement_created; }
 int Lane::broken_count() const { return impl_->broken; }
 const LaneTiming& Lane::timing() const { return impl_->timing; }
+
+int Lane::body_count() const { return static_cast<int>(impl_->bodies.size()); }
+void Lane::set_collect_progeny(bool collect) { impl_->collect_progeny = collect; }
 
 int Lane::bodies_in_contact() const {
   int n = 0;
@@ -643,6 +981,15 @@ std::uint64_t Lane::state_hash() const {
   Fnv1a h;
   for (const auto& b : impl_->bodies) {
     h.add(static_cast<std::int64_t>(b->id));
+    if (!b->rb) {  // collected fragment: its state at spawning
+      for (int i = 0; i < 3; ++i) {
+        h.add(b->x0[i]);
+        h.add(b->v0[i]);
+        h.add(b->w0[i]);
+      }
+      h.add(b->mass);
+      continue;
+    }
     const btTransform& tf = b->rb->getWorldTransform();
     for (int i = 0; i < 3; ++i) {
       h.add(tf.getOrigin()[i]);

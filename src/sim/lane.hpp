@@ -67,6 +67,12 @@ struct FinesRecord {
 /// Timing of a lane's work (wall clock, not part of any result hash) (unit: s).
 struct LaneTiming {
   double bullet = 0.0, breakage = 0.0, fragmenter = 0.0;
+  /// Parts of `bullet`: collision detection (broadphase + narrowphase) and the constraint solver.
+  double collision = 0.0, solver = 0.0;
+  /// Narrowphase calls made and skipped by the separation bound (unit: count).
+  std::uint64_t pairs_processed = 0, pairs_skipped = 0;
+  /// GJK distance queries made to refresh the separation bounds (unit: count).
+  std::uint64_t pairs_probed = 0;
 };
 
 /// One Bullet world. Not thread-safe; one lane per thread.
@@ -94,6 +100,12 @@ public:
   double time() const;           ///< simulated time (unit: s)
   std::uint64_t steps() const;
   std::vector<BodyView> bodies() const;
+  /// Number of bodies (in the world, asleep, ballistic or collected) without copying them (unit: count).
+  int body_count() const;
+  /// Collect the progeny as spawned: fragments of a breakage are recorded (cell, mass, size,
+  /// velocity field) but not built as Bullet bodies; they fly on in closed form and take part
+  /// in no further contact. For runs that end at the first breakage (validation). Default off.
+  void set_collect_progeny(bool collect);
   const std::vector<ContactEvent>& events() const;
   const std::vector<FinesRecord>& fines() const;
   double fines_mass() const;     ///< (unit: kg)

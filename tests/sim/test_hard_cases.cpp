@@ -213,9 +213,22 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   EXPECT_LT(a.max_mass_error_relative, 1e-12);
   // Pinned: changes only when the physics changes (update deliberately, with the reason).
   // 2026-12-12: fragmenter speed-up (initial weights keep seeds in their own cells, bounded Newton
-  // steps) changes the fragments, hence the hash (was 0x1bd5c0f02f3ea9d9; then 0xbe62d2920f98e77f until the
-  // second-generation fragmenter: planned pieces, plane cuts and power levels change every cell).
-  EXPECT_EQ(a.state_hash, 0xf5788b8b79d5fb9cULL) << std::hex << a.state_hash;
+  // steps) changes the fragments, hence the hash (was 0x1bd5c0f02f3ea9d9; then 0xbe62d2920f98e77f).
+  // Issue 10: the step bound by what a body can reach (StepBound::Approach) takes other steps
+  // after the first impact; issue 9: the second-generation fragmenter (planned pieces, plane
+  // cuts, power levels) changes every cell (fragmenter alone: 0xf5788b8b79d5fb9c; step rule
+  // alone: 0xf4839d975bc9f4db).
+  EXPECT_EQ(a.state_hash, 0xd69f252a6ebcaf53ULL) << std::hex << a.state_hash;
+}
+
+TEST(Determinism, OwnSizeStepRuleReproducesThePreviousPinnedHash) {
+  // The separation bound, the sweep-based release and the cached energies of ballistic bodies
+  // change nothing: with the old step rule the hash of the old rule comes out (checked on the
+  // first-generation fragmenter against 0xbe62d2920f98e77f; with the second-generation one the
+  // old rule gives 0xf5788b8b79d5fb9c, the value pinned before the step rule changed).
+  DropSpec spec = small_scene(4);
+  spec.settings.step_bound = StepBound::OwnSize;
+  EXPECT_EQ(run_drop(spec, 2).state_hash, 0xf5788b8b79d5fb9cULL);
 }
 
 }  // namespace
