@@ -346,3 +346,24 @@ TEST(CliSignals, SigintAndSigtermRemoveTheStagingFolders) {
     fs::remove_all(dir);
   }
 }
+
+// ---- --force: the only way to replace a folder breaksim did not write ----
+
+TEST(CliOutputs, ForeignFolderIsRefusedUnlessForce) {
+  namespace fs = std::filesystem;
+  const fs::path dir = temp_dir("force");
+  fs::create_directories(dir);
+  std::ofstream(dir / "notes.txt") << "mine";
+  EXPECT_EQ(run("fragment --t10 3 --out " + dir.string()).code, 2);
+  EXPECT_TRUE(fs::exists(dir / "notes.txt"));
+  ASSERT_EQ(run("fragment --t10 3 --force --out " + dir.string()).code, 0);
+  EXPECT_FALSE(fs::exists(dir / "notes.txt"));
+  EXPECT_TRUE(fs::exists(dir / "fragments.csv"));
+  EXPECT_TRUE(fs::exists(dir / ".breaksim-output"));
+  // A second run replaces its own earlier output without --force.
+  EXPECT_EQ(run("fragment --t10 3 --seed 2 --out " + dir.string() + "/").code, 0);
+  for (const auto& e : fs::directory_iterator(dir.parent_path())) {
+    EXPECT_EQ(e.path().filename().string().find(".breaksim_test_cli_force"), std::string::npos) << e.path();
+  }
+  fs::remove_all(dir);
+}
