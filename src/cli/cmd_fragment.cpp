@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <numeric>
@@ -178,6 +179,7 @@ struct StudyOptions {
   std::string mesh = "ore";
   int seeds = 20;
   std::string curves_out, cells_out;
+  bool force = false;
   bool random_impact = false;
   fragmenter::FragmenterSettings settings = [] {
     fragmenter::FragmenterSettings s;
@@ -234,6 +236,12 @@ int run_study(const StudyOptions& o) {
   st.d_min = parse_quantity(o.d_min, Dimension::Length, "--d-min");
   if (!(st.d_min > 0 && st.d_min < L)) throw InputError("--d-min: must be in (0, size)");
   if (o.seeds < 1) throw InputError("--seeds: must be >= 1");
+  // Output files are checked before the study: existing files are replaced only with --force.
+  const std::filesystem::path curves_path =
+      o.curves_out.empty() ? std::filesystem::path() : check_output_file(o.curves_out, o.force, "--curves");
+  const std::filesystem::path cells_path =
+      o.cells_out.empty() ? std::filesystem::path() : check_output_file(o.cells_out, o.force, "--cells");
+  if (!curves_path.empty() && curves_path == cells_path) throw InputError("--curves and --cells: the same file");
   const scene::LoadedShape shape = scene::load_shape(o.mesh);
   const ConvexPolyhedron parent = scaled_to_sieve_size(shape.shape, L);
 
@@ -321,8 +329,11 @@ int run_study(const StudyOptions& o) {
               << num(tess / n) << "," << num(equiv / n) << ","
               << num(std::accumulate(cpu.begin(), cpu.end(), 0.0) / n) << "," << num(median(cpu)) << std::endl;
   }
-  if (!o.curves_out.empty()) write_file_atomic(o.curves_out, curves.str());
-  if (!o.cells_out.empty()) write_file_atomic(o.cells_out, cells_csv.str());
+  for (const auto& [path, text] : {std::pair{&curves_path, &curves}, std::pair{&cells_path, &cells_csv}}) {
+    if (path->empty()) continue;
+    std::filesystem::create_directories(path->parent_path());  // checked before the study
+    write_file_atomic(*path, text->str());
+  }
   return 0;
 }
 
@@ -358,6 +369,7 @@ void add_fragment_study_command(CLI::App& app, int& exit_code) {
   c->add_option("--curves", o->curves_out, "CSV file for the mean passing and spread at every size of the fine grid");
   c->add_flag("--random-impact", o->random_impact, "Impact at a surface point in a random direction per seed (as in a drop)");
   c->add_option("--cells", o->cells_out, "CSV file with every fragment's volume fraction, size and planned size");
+  add_force_flag(c, o->force);
   c->add_option("--learn-shape", o->settings.learn_shape, "Learn the shape factors of the parent shape (cached)")
       ->capture_default_str();
   c->add_option("--shape-factor", o->settings.shape_factor, "Cell volume / sieve size^3 of the plan")->capture_default_str();
