@@ -16,6 +16,12 @@ def f(x, d=2):
     return f"{float(x):+.{d}f}" if x not in ("", None) else "-"
 
 
+def gap(r):
+    if not r:
+        return "-"
+    return "%.2f (%.3f)" % (float(r["max_mean_error_points"]), float(r["at_size_over_L"]))
+
+
 a, b, c = (rows(p) for p in sys.argv[1:4])
 print("| material | P0 | t10 target | 200 seeds: largest gap (at s/L) | L/1.2 | L/1.5 | L/2 | L/4 | t10 gap | spread (sd) "
       "| random impact, 200 seeds: largest gap (at s/L) | 20 seeds: largest gap | tess. equiv. | CPU ms (median) |")
@@ -26,6 +32,5 @@ for k, r in a.items():
           f"| {float(r['max_mean_error_points']):.2f} ({float(r['at_size_over_L']):.3f}) "
           f"| {f(r['err_L1.2'])} | {f(r['err_L1.5'])} | {f(r['err_L2'])} | {f(r['err_L4'])} "
           f"| {float(r['mean_t10_error_points']):.2f} | {float(r['max_spread_sd_points']):.1f} "
-          f"| {(f'{float(ri['max_mean_error_points']):.2f} ({float(ri['at_size_over_L']):.3f})') if ri else '-'} "
-          f"| {(f'{float(r20['max_mean_error_points']):.2f}') if r20 else '-'} "
+          f"| {gap(ri)} | {gap(r20)} "
           f"| {float(r['mean_tessellation_equivalents']):.2f} | {float(r['median_cpu_ms']):.1f} |")
