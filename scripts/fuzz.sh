@@ -26,10 +26,14 @@ if [ ! -x "$bin" ] || [ -n "$(find src tests/fuzz \( -name '*.cpp' -o -name '*.h
 fi
 status=0
 for t in toml mesh; do
+  # A fixed number of inputs per target (FUZZ_RUNS_TOML, FUZZ_RUNS_MESH) makes the run the same
+  # on every machine (libFuzzer with -seed=1 on a fresh corpus); otherwise `seconds` bounds it.
+  runs_var="FUZZ_RUNS_$(echo "$t" | tr a-z A-Z)"
+  if [ -n "${!runs_var:-}" ]; then bound="-runs=${!runs_var}"; else bound="-max_total_time=$seconds"; fi
   mkdir -p "build-fuzz/corpus-$t"
-  echo "fuzz: $t for $seconds s" >&2
+  echo "fuzz: $t ($bound)" >&2
   # Seeds from the checked-in corpus; new inputs go to build-fuzz/corpus-$t (not checked in).
-  if ! ASAN_OPTIONS=detect_leaks=0 FUZZ_TARGET=$t BREAKSIM_ASSETS="$PWD/assets" "$bin" -seed=1 -detect_leaks=0 -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 \
+  if ! ASAN_OPTIONS=detect_leaks=0 FUZZ_TARGET=$t BREAKSIM_ASSETS="$PWD/assets" "$bin" -seed=1 -detect_leaks=0 "$bound" -max_len=65536 -rss_limit_mb=2048 \
       -timeout=20 -print_final_stats=1 -artifact_prefix="build-fuzz/$t-" "build-fuzz/corpus-$t" "tests/fuzz/corpus/$t" \
       2> "build-fuzz/$t.log"; then
     status=1
