@@ -49,13 +49,40 @@ struct Region {
 // The parent normalised to unit sieve size about its centroid: unit = (real - centre) / scale.
 struct UnitParent {
   ConvexPolyhedron poly;
-  std::vector<Plane> planes;
-  Vec3 lo, hi;
   Vec3 centre = Vec3::Zero();
   double scale = 1.0;
   double volume = 0.0;
-  Region region;  // the whole parent as a region
+  Region region;  // the whole parent as a region: its face planes and box
 };
+
+// The distinct face planes of a polyhedron (CCW from outside); degenerate faces carry none.
+std::vector<Plane> face_planes(const ConvexPolyhedron& p) {
+  std::vector<Plane> planes;
+  for (size_t f = 0; f < p.faces.size(); ++f) {
+    Plane pl;
+    face_plane(p, f, pl.n, pl.d);
+    if (!pl.n.allFinite()) continue;
+    bool dup = false;
+    for (const Plane& q : planes) dup = dup || (q.n.dot(pl.n) > 1 - 1e-12 && std::abs(q.d - pl.d) < 1e-12);
+    if (!dup) planes.push_back(pl);
+  }
+  return planes;
+}
+
+// The vertices and face loops of a Voro++ cell whose seed is at (x, y, z).
+void polyhedron_of(voro::voronoicell_base& c, double x, double y, double z, std::vector<double>& verts,
+                   std::vector<int>& fverts, ConvexPolyhedron& poly) {
+  c.vertices(x, y, z, verts);
+  c.face_vertices(fverts);
+  poly.vertices.resize(verts.size() / 3);
+  for (size_t k = 0; k < poly.vertices.size(); ++k) poly.vertices[k] = Vec3(verts[3 * k], verts[3 * k + 1], verts[3 * k + 2]);
+  poly.faces.clear();
+  for (size_t k = 0; k < fverts.size();) {
+    const int m = fverts[k++];
+    poly.faces.emplace_back(fverts.begin() + k, fverts.begin() + k + m);
+    k += m;
+  }
+}
 
 std::string num(double v) {
   std::ostringstream s;
@@ -77,17 +104,9 @@ UnitParent normalise(const ConvexPolyhedron& p) {
   if (!(u.scale > 0) || !std::isfinite(u.scale)) throw InputError("fragmenter: parent has no size");
   u.poly = p;
   for (Vec3& v : u.poly.vertices) v = (v - u.centre) / u.scale;
-  for (size_t f = 0; f < u.poly.faces.size(); ++f) {
-    Plane pl;
-    face_plane(u.poly, f, pl.n, pl.d);
-    if (!pl.n.allFinite()) continue;  // a degenerate face carries no plane
-    bool dup = false;
-    for (const Plane& q : u.planes) dup = dup || (q.n.dot(pl.n) > 1 - 1e-12 && std::abs(q.d - pl.d) < 1e-12);
-    if (!dup) u.planes.push_back(pl);
-  }
-  bounds(u.poly, u.lo, u.hi);
-  u.volume = mass_properties(u.poly).volume;
-  u.region = Region{u.planes, u.lo, u.hi, u.volume};
+  u.region.planes = face_planes(u.poly);
+  bounds(u.poly, u.region.lo, u.region.hi);
+  u.volume = u.region.volume = mass_properties(u.poly).volume;
   return u;
 }
 
@@ -213,20 +232,7 @@ private:
       }
       c_.neighbors(cd.nbr);
       c_.face_areas(cd.area);
-      if (extract) {
-        c_.vertices(x, y, z, verts_);
-        c_.face_vertices(fverts_);
-        cd.poly.vertices.resize(verts_.size() / 3);
-        for (size_t k = 0; k < cd.poly.vertices.size(); ++k) {
-          cd.poly.vertices[k] = Vec3(verts_[3 * k], verts_[3 * k + 1], verts_[3 * k + 2]);
-        }
-        cd.poly.faces.clear();
-        for (size_t k = 0; k < fverts_.size();) {
-          const int m = fverts_[k++];
-          cd.poly.faces.emplace_back(fverts_.begin() + k, fverts_.begin() + k + m);
-          k += m;
-        }
-      }
+      if (extract) polyhedron_of(c_, x, y, z, verts_, fverts_, cd.poly);
     } while (vl.inc());
   }
 
@@ -263,7 +269,7 @@ bool inside(const Region& u, const Vec3& x, double inset) {
 // Surface point of the parent along `dir` from the centroid (unit coordinates).
 Vec3 surface_point(const UnitParent& u, const Vec3& dir) {
   double t = 1e300;
-  for (const Plane& pl : u.planes) {
+  for (const Plane& pl : u.region.planes) {
     const double c = pl.n.dot(dir);
     if (c > 1e-12) t = std::min(t, pl.d / c);
   }
@@ -503,14 +509,7 @@ Region region_of_cell(ConvexPolyhedron poly, Vec3& centroid) {
   Region r;
   r.volume = mp.volume;
   centroid = mp.centroid;
-  for (size_t f = 0; f < poly.faces.size(); ++f) {
-    Plane pl;
-    face_plane(poly, f, pl.n, pl.d);
-    if (!pl.n.allFinite()) continue;
-    bool dup = false;
-    for (const Plane& q : r.planes) dup = dup || (q.n.dot(pl.n) > 1 - 1e-12 && std::abs(q.d - pl.d) < 1e-12);
-    if (!dup) r.planes.push_back(pl);
-  }
+  r.planes = face_planes(poly);
   bounds(poly, r.lo, r.hi);
   return r;
 }
@@ -547,21 +546,18 @@ struct CapCutter {
   mutable voro::voronoicell base, scratch;  // the region about rc; a working copy
   bool ok = true;
 
-  CapCutter(const Region& r_, const ConvexPolyhedron& rpoly_, const Vec3& rc_, const Vec3& impact, double L,
-            bool flip_short = false)
+  CapCutter(const Region& r_, const ConvexPolyhedron& rpoly_, const Vec3& rc_, const Vec3& impact, double L)
       : r(r_), rpoly(rpoly_), rc(rc_), L_unit(L) {
     const PrincipalFrame f = principal_frame(mass_properties(rpoly).inertia_per_density);
     axes = f.axes;
     a_short = f.axes.col(2);
     a_long = f.axes.col(0);
     if (a_short.dot(impact - rc) > 0) a_short = -a_short;
-    if (flip_short) a_short = -a_short;
     if (a_long.dot(impact - rc) > 0) a_long = -a_long;
     const Vec3 lo = r.lo - rc - Vec3::Constant(1e-3), hi = r.hi - rc + Vec3::Constant(1e-3);
     base.init(lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z());
     for (const Plane& pl : r.planes) ok = ok && base.plane(pl.n.x(), pl.n.y(), pl.n.z(), 2.0 * (pl.d - pl.n.dot(rc)));
   }
-  Vec3 normal(double phi) const { return std::cos(phi) * a_short + std::sin(phi) * a_long; }
   // The region cut to {m . x <= g}, in `scratch`; false if nothing is left.
   bool cut(const Vec3& m, double g) const {
     scratch = base;
@@ -574,15 +570,7 @@ struct CapCutter {
     out.volume = scratch.volume();
     std::vector<double> v;
     std::vector<int> fv;
-    scratch.vertices(rc.x(), rc.y(), rc.z(), v);
-    scratch.face_vertices(fv);
-    out.poly.vertices.resize(v.size() / 3);
-    for (size_t k = 0; k < out.poly.vertices.size(); ++k) out.poly.vertices[k] = Vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
-    for (size_t k = 0; k < fv.size();) {
-      const int m2 = fv[k++];
-      out.poly.faces.emplace_back(fv.begin() + k, fv.begin() + k + m2);
-      k += m2;
-    }
+    polyhedron_of(scratch, rc.x(), rc.y(), rc.z(), v, fv, out.poly);
     if (mass_properties(out.poly).volume < 0) {
       for (auto& f : out.poly.faces) std::reverse(f.begin(), f.end());
     }
@@ -590,9 +578,6 @@ struct CapCutter {
   }
   // The piece {n.x >= h} of volume V: {(-n).x <= -h}; hv its offset (Illinois regula falsi:
   // the volume is smooth and decreasing in h).
-  CutResult piece_at(double phi, double V, bool extract_poly, double& hv) const {
-    return piece_along(normal(phi), V, extract_poly, hv);
-  }
   CutResult piece_along(const Vec3& n, double V, bool extract_poly, double& hv) const {
     double a = 1e300, b = -1e300;
     for (const Vec3& v : rpoly.vertices) {
@@ -627,12 +612,12 @@ struct CapCutter {
   /// The most compact piece's size at volume V (phi = pi/2).
   double min_size(double V) const {
     double h;
-    return size_of(piece_at(0.5 * kPi, V, true, h).poly);
+    const double phi = 0.5 * kPi;
+    return size_of(piece_along(std::cos(phi) * a_short + std::sin(phi) * a_long, V, true, h).poly);
   }
 };
 
 Cap cut_piece(const CapCutter& cc, double V, double want, int angle_steps) {
-  const Region& r = cc.r;
   // The family of cuts turns from a slab across `wide` (phi = 0) to a cap across `compact`
   // (phi = pi/2). By default the slab is across the shortest principal axis on the side away
   // from the impact; when that slab does not reach the planned size, the slab across any of the
@@ -666,7 +651,7 @@ Cap cut_piece(const CapCutter& cc, double V, double want, int angle_steps) {
   CutResult p0 = piece_at(0.0, true, h0);
   double s0 = size_of(p0.poly), phi = 0.0;
   CutResult best = p0;
-  double best_s = s0;
+  double best_s = s0, best_h = h0;
   if (want < s0) {
     CutResult p1 = piece_at(0.5 * kPi, true, h1);
     const double s1 = size_of(p1.poly);
@@ -674,11 +659,15 @@ Cap cut_piece(const CapCutter& cc, double V, double want, int angle_steps) {
       phi = 0.5 * kPi;
       best = p1;
       best_s = s1;
+      best_h = h1;
     } else {
       double a = 0.0, b = 0.5 * kPi;  // s(a) > want > s(b)
-      best = std::abs(std::log(s0 / want)) < std::abs(std::log(s1 / want)) ? p0 : p1;
-      best_s = std::abs(std::log(s0 / want)) < std::abs(std::log(s1 / want)) ? s0 : s1;
-      phi = best_s == s0 ? 0.0 : 0.5 * kPi;
+      if (!(std::abs(std::log(s0 / want)) < std::abs(std::log(s1 / want)))) {
+        best = p1;
+        best_s = s1;
+        best_h = h1;
+        phi = 0.5 * kPi;
+      }
       for (int it = 0; it < angle_steps; ++it) {
         const double m = 0.5 * (a + b);
         double hm;
@@ -687,29 +676,19 @@ Cap cut_piece(const CapCutter& cc, double V, double want, int angle_steps) {
         if (std::abs(std::log(sm / want)) < std::abs(std::log(best_s / want))) {
           best = pm;
           best_s = sm;
+          best_h = hm;
           phi = m;
         }
         (sm > want ? a : b) = m;
       }
     }
   }
-  double hb;
-  const Vec3 n = normal(phi);
-  piece_at(phi, false, hb);
-  const CutResult rest = cc.extract(n, hb);
+  // The rest is the region on the other side of the chosen plane.
   Cap cap;
   cap.poly = std::move(best.poly);
   cap.size = best_s;
-  cap.rest = r;
-  cap.rest.planes.push_back(Plane{n, hb});
-  Vec3 c;
-  Region rr = region_of_cell(rest.poly, c);
-  cap.rest.lo = rr.lo;
-  cap.rest.hi = rr.hi;
-  cap.rest.volume = rr.volume;
-  cap.rest_centroid = c;
-  cap.rest.planes = rr.planes;
-  cap.rest_poly = rest.poly;
+  cap.rest_poly = cc.extract(normal(phi), best_h).poly;
+  cap.rest = region_of_cell(cap.rest_poly, cap.rest_centroid);
   return cap;
 }
 // The target's quantiles tabulated once (1024 sizes, log-spaced from d_min / 2 to L; linear in
@@ -758,6 +737,26 @@ double piece_length(const Quantiles& Q, const ShapeFactors& kf, double V0, doubl
   return 0.5 * (lo + hi);
 }
 
+// The walk of plan_fragments over [q_start, q_end) of the mass axis: a piece starting at q gets
+// its extent Delta first (the volume of a cell of the size at its middle, or, with
+// uniform_in_piece false, at the point where its size is taken), then its size at a uniform
+// fraction theta of the extent, s = x(q + theta Delta); the last piece takes what is left.
+std::vector<PlannedFragment> plan_pieces(const Quantiles& Q, double q_end, double V0, const ShapeFactors& kf,
+                                         int max_fragments, std::mt19937_64& rng, bool uniform_in_piece,
+                                         double q_start) {
+  std::vector<PlannedFragment> out;
+  double q = q_start;
+  while (q < q_end * (1 - 1e-12) && static_cast<int>(out.size()) < max_fragments) {
+    const double theta = uniform01(rng);
+    const double room = q_end - q;
+    double D = piece_length(Q, kf, V0, q, uniform_in_piece ? 0.5 : theta, room);
+    if (static_cast<int>(out.size()) + 1 == max_fragments) D = room;
+    out.push_back({D * V0, Q.x(q + theta * D)});
+    q += D;
+  }
+  return out;
+}
+
 }  // namespace
 double ShapeFactors::at(double s) const {
   if (k.empty()) return 0.4;
@@ -772,25 +771,8 @@ double ShapeFactors::at(double s) const {
 std::vector<PlannedFragment> plan_fragments(const SizeDistribution& target, double L, double V0, double d_min,
                                             const ShapeFactors& kf, int max_fragments, std::mt19937_64& rng,
                                             bool uniform_in_piece, double q_start) {
-  // The mass axis from the coarse end (retained fraction 0) to where the fines begin
-  // (retained 1 - P(d_min)) is cut into consecutive pieces. A piece starting at q, with its size
-  // taken at the fraction theta ~ U(0,1) of its own extent, has the volume of a cell of that size:
-  // Delta V0 = k s^3, s = x(q + theta Delta); Delta is the root of that (bisection).
-  const double q_end = 1.0 - target.passing(d_min) / 100.0;
-  const Quantiles Q(target, L, d_min);
-  auto x_of = [&Q](double p) { return Q.x(p); };
-  std::vector<PlannedFragment> out;
-  double q = q_start;
-  while (q < q_end * (1 - 1e-12) && static_cast<int>(out.size()) < max_fragments) {
-    const double theta = uniform01(rng);
-    const double room = q_end - q;
-    double D = piece_length(Q, kf, V0, q, uniform_in_piece ? 0.5 : theta, room);  // the last piece takes what is left
-    if (static_cast<int>(out.size()) + 1 == max_fragments) D = room;
-    const double s = x_of(q + theta * D);
-    out.push_back({D * V0, s});
-    q += D;
-  }
-  return out;
+  return plan_pieces(Quantiles(target, L, d_min), 1.0 - target.passing(d_min) / 100.0, V0, kf, max_fragments, rng,
+                     uniform_in_piece, q_start);
 }
 
 namespace {
@@ -860,13 +842,10 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
 }  // namespace
 
 FragmentResult fragment(const FragmentRequest& rq, const FragmenterSettings& st) {
-  validate_settings(rq, st);
-  check_parent(rq.parent);
-  if (!(st.d_min < sieve_size(rq.parent))) {
-    throw InputError("fragmenter: d_min (" + num(st.d_min) + " m) must be below the parent size (" +
-                     num(sieve_size(rq.parent)) + " m)");
+  if (st.learn_shape) {
+    validate_settings(rq, st);  // before a calibration runs on these settings
+    return fragment_with(rq, st, *learned_shape_factors(rq.parent, st));
   }
-  if (st.learn_shape) return fragment_with(rq, st, *learned_shape_factors(rq.parent, st));
   ShapeFactors c;
   c.k = {st.shape_factor};
   return fragment_with(rq, st, c);
@@ -887,7 +866,7 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
   if (rq.impact_point) {
     if (!rq.impact_point->allFinite()) throw InputError("fragmenter: impact point is not finite");
     impact = (*rq.impact_point - u.centre) / u.scale;
-    for (const Plane& pl : u.planes) {
+    for (const Plane& pl : u.region.planes) {
       if (pl.n.dot(impact) - pl.d > 0.05) throw InputError("fragmenter: impact point is outside the parent");
     }
   } else {
@@ -933,9 +912,9 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
   std::vector<PlannedFragment> cap_plan;
   int n_caps = 0;
   double q_caps = 0.0;  // retained mass fraction taken by the plane cuts
+  const Quantiles Q(rq.target, Lsize, st.d_min);
+  const double q_end = 1.0 - Pf / 100.0;
   {
-    const Quantiles Q(rq.target, Lsize, st.d_min);
-    const double q_end = 1.0 - Pf / 100.0;
     ConvexPolyhedron rpoly = u.poly;
     while (n_caps < st.cap_pieces && Q.x(q_caps) >= st.cap_min_size && q_caps < q_end) {
       // The piece's extent on the mass axis: that of a cell of the size at its middle, shortened
@@ -974,9 +953,8 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
     cells.push_back({&cap_cells[j], mass_properties(cap_cells[j].poly).centroid, cap_plan[j].volume, false, cap_plan[j].size});
   }
   // The rest of the mass axis, after the plane cuts, planned for the power cells.
-  const std::vector<PlannedFragment> plan = plan_fragments(rq.target, Lsize, u.volume, st.d_min, kf,
-                                                           std::max(1, max_fragments - n_caps), rng,
-                                                           st.uniform_in_piece, q_caps);
+  const std::vector<PlannedFragment> plan =
+      plan_pieces(Q, q_end, u.volume, kf, std::max(1, max_fragments - n_caps), rng, st.uniform_in_piece, q_caps);
   const int nF = static_cast<int>(plan.size());
   // Two power levels when there are many fragments: the `coarse_cells` largest and one "rest"
   // cell at the impact are fitted first (few cells: cheap passes); the rest cell is then cut

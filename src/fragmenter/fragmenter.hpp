@@ -194,7 +194,7 @@ std::vector<ConvexPolyhedron> voronoi_cells(const ConvexPolyhedron& parent, cons
 
 /// Comparison of a fragmentation's mass-size distribution with its target.
 struct PsdComparison {
-  std::vector<double> sieves;            ///< sqrt(2) series from L down to d_min, plus d_min (unit: m), descending
+  std::vector<double> sieves;            ///< the sieves compared, descending (unit: m): by default the sqrt(2) series L..d_min plus d_min
   std::vector<double> target;            ///< target mass % passing each sieve
   std::vector<double> passing;           ///< fragments + fines, mass % of the parent passing
   std::vector<double> resolved_target;   ///< target conditioned on sizes above d_min, mass %
