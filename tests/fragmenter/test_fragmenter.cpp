@@ -251,8 +251,10 @@ TEST(Fragmenter, FineGridHasTheAnchorsAndRatioAtMostTwoToTheEighth) {
 }
 
 // The plan (no Voro++): pieces fill the mass above d_min exactly, sizes within (0, L], the same
-// generator state gives the same plan. Its mean passing is only near the target: the walk's
-// piece length depends on the sampled size (README, weak points), so the bound is loose.
+// generator state gives the same plan, and over 500 plans the planned pieces' mean passing
+// follows the target. The bound (15 points) dates from the first, biased walk (extent and size
+// at the same point: -12 points at L/1.2); the default walk is exact in expectation, so it is
+// loose (the sampling error of 500 plans is about 1 point).
 TEST(Fragmenter, PlanFillsTheMassAboveDminAndFollowsTheTarget) {
   const double t10 = model::t10(copper(), kL, 445.3);
   const SizeDistribution target = model::progeny_distribution(copper(), kL, t10);
