@@ -70,3 +70,20 @@ add_subdirectory(bench)
 # Generator of the built-in meshes in assets/meshes/ (run by hand; outputs are committed).
 add_executable(make_meshes tools/make_meshes.cpp)
 target_link_libraries(make_meshes PRIVATE breaksim_sim)
+
+# Python bindings (pybind11): built when pybind11 and the Python headers are found, else skipped
+# with a message. The interpreter is Debian's python3 (whose numpy, scipy and pytest come from
+# Debian packages) unless Python_EXECUTABLE is given, e.g. by the pip build backend.
+option(BREAKSIM_PYTHON "Build the Python module breaksim (pybind11)" ON)
+if(BREAKSIM_PYTHON)
+  if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the bindings")
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.6 CONFIG QUIET)
+  if(pybind11_FOUND)
+    add_subdirectory(src/python)
+  else()
+    message(STATUS "breaksim: Python bindings skipped: pybind11 not found (apt-get install pybind11-dev python3-dev)")
+  endif()
+endif()

@@ -11,6 +11,7 @@ packages=(
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libplplot-dev
   plplot-driver-cairo fonts-dejavu-core
   clang
+  pybind11-dev python3-dev python3-venv python3-numpy python3-scipy python3-pytest
 )
 
 missing=()

@@ -22,6 +22,7 @@
 #include "fragmenter/fragmenter.hpp"
 #include "model/tavares.hpp"
 #include "scene/materials.hpp"
+#include "scene/fragment_job.hpp"
 #include "scene/mesh.hpp"
 
 namespace breaksim::cli {
@@ -44,37 +45,6 @@ struct FragmentOptions {
   std::string out;
   bool force = false;
 };
-
-// The parent (scaled to sieve size L) and the target t10 of one run, from the options.
-struct Setup {
-  model::Material mat;
-  double L = 0.0;
-  double t10 = 0.0;
-  ConvexPolyhedron parent;
-};
-
-Setup make_setup(const FragmentOptions& o) {
-  Setup s;
-  s.mat = scene::load_material(o.material);
-  s.L = parse_quantity(o.size, Dimension::Length, "--size");
-  if (!(s.L > 0)) throw InputError("--size: must be positive");
-  if (o.energy.empty() == o.t10.empty()) throw InputError("give exactly one of --energy and --t10");
-  if (!o.energy.empty()) {
-    const double E = parse_quantity(o.energy, Dimension::SpecificEnergy, "--energy");
-    const double Emax = model::emax(s.mat, s.L);
-    if (!(E > 0 && E < Emax)) {
-      throw InputError("--energy: " + num(E) + " J/kg is outside (0, Emax = " + num(Emax) + " J/kg) for " + s.mat.name);
-    }
-    s.t10 = model::t10(s.mat, s.L, E);
-  } else {
-    s.t10 = parse_quantity(o.t10, Dimension::Dimensionless, "--t10");
-    if (!(s.t10 > 0 && s.t10 < 100)) throw InputError("--t10: " + num(s.t10) + " is outside (0, 100)");
-  }
-  const scene::LoadedShape shape = scene::load_shape(o.mesh);
-  if (!shape.warning.empty()) std::cerr << "breaksim: warning: " << shape.warning << "\n";
-  s.parent = scaled_to_sieve_size(shape.shape, s.L);
-  return s;
-}
 
 std::optional<Vec3> parse_impact(const std::string& text) {
   if (text.empty()) return std::nullopt;
@@ -124,25 +94,31 @@ std::string psd_csv(const fragmenter::PsdComparison& c) {
 
 int run_fragment(const FragmentOptions& o) {
   if (o.out.empty()) throw InputError("--out: an output folder is required");
-  const Setup s = make_setup(o);
-  fragmenter::FragmenterSettings st;
-  st.d_min = parse_quantity(o.d_min, Dimension::Length, "--d-min");
-  if (!(st.d_min > 0)) throw InputError("--d-min: must be positive");
-  if (!(st.d_min < s.L)) throw InputError("--d-min: " + num(st.d_min) + " m must be below the parent size " + num(s.L) + " m");
-  const fragmenter::FragmentRequest rq{s.parent, s.mat.density, model::progeny_distribution(s.mat, s.L, s.t10),
-                                       parse_impact(o.impact), static_cast<std::uint64_t>(o.seed)};
+  scene::FragmentJob job;
+  job.material = o.material;
+  job.size = parse_quantity(o.size, Dimension::Length, "--size");
+  if (!o.energy.empty()) job.energy = parse_quantity(o.energy, Dimension::SpecificEnergy, "--energy");
+  if (!o.t10.empty()) job.t10 = parse_quantity(o.t10, Dimension::Dimensionless, "--t10");
+  job.mesh = o.mesh;
+  job.d_min = parse_quantity(o.d_min, Dimension::Length, "--d-min");
+  job.impact = parse_impact(o.impact);
+  job.seed = static_cast<std::uint64_t>(o.seed);
+  const scene::PreparedFragment s = scene::prepare_fragment(job);
+  if (!s.warning.empty()) std::cerr << "breaksim: warning: " << s.warning << "\n";
+  const fragmenter::FragmenterSettings& st = s.settings;
+  const fragmenter::FragmentRequest& rq = s.request;
 
   StagedDir dir(o.out, "fragment", o.force);
   const auto t0 = std::chrono::steady_clock::now();
   const fragmenter::FragmentResult r = fragmenter::fragment(rq, st);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const fragmenter::PsdComparison c = fragmenter::compare_psd(r, rq.target, st.d_min, fragmenter::fine_sieves(s.L, st.d_min));
+  const fragmenter::PsdComparison c = fragmenter::compare_psd(r, rq.target, st.d_min, fragmenter::fine_sieves(s.size, st.d_min));
 
   double frag_mass = 0.0;
   for (const auto& f : r.fragments) frag_mass += f.mass;
   nlohmann::ordered_json j;
-  j["material"] = s.mat.name;
-  j["size_m"] = s.L;
+  j["material"] = s.material.name;
+  j["size_m"] = s.size;
   j["seed"] = o.seed;
   j["d_min_m"] = st.d_min;
   j["parent_mass_kg"] = r.parent_mass;

@@ -76,8 +76,21 @@ ImpactOutcome apply_impact(double gamma, double threshold, double Ek) {
 double e50b(const Material& m, double L, double Ek, E50bReading reading) {
   assert(Ek > 0);
   const double P = breakage_probability(m, L, Ek);
-  // P0(E50b) = P0(Ek)/2: the median of the fracture energies below Ek (eq. 7, corrected).
-  const double x = e50(m, L) * std::exp(std::sqrt(2.0 * m.sigma2) * boost::math::erf_inv(P - 1.0));
+  // P0(E50b) = P0(Ek)/2: the median of the fracture energies below Ek (eq. 7, corrected), i.e.
+  // erf(u) = P - 1 with u = (ln E50b* - ln E50) / sqrt(2 sigma^2).
+  double u = 0.0;
+  if (P - 1.0 > -1.0) {
+    u = boost::math::erf_inv(P - 1.0);
+  } else {
+    // Far in the lower tail (P0 below ~1e-16) P - 1 rounds to -1 and erf_inv overflows: take the
+    // tail from erfc instead, erf_inv(P - 1) = -erfc_inv(P), and where even erfc underflows, the
+    // median of a normal variate conditioned below z: z - ln 2 / (2 |z|) (Mills ratio).
+    const double Emax = emax(m, L);
+    const double z = (std::log(Emax * Ek / (Emax - Ek)) - std::log(e50(m, L))) / std::sqrt(2.0 * m.sigma2);
+    const double tail = 0.5 * boost::math::erfc(-z);
+    u = tail > 0 ? -boost::math::erfc_inv(tail) : z - std::log(2.0) / (2.0 * std::abs(z));
+  }
+  const double x = e50(m, L) * std::exp(std::sqrt(2.0 * m.sigma2) * u);
   if (reading == E50bReading::LiteralEq7) return x;
   const double Emax = emax(m, L);
   return x * Emax / (Emax + x);

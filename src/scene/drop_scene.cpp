@@ -218,12 +218,14 @@ void check_run_length(const sim::DropSpec& spec, bool allow, const std::string& 
   throw InputError(m.str());
 }
 
-DropScene load_drop_scene(const std::string& path) {
-  const toml::table t = parse_toml_file(path);
+namespace {
+
+// The scene of table `t`; `path` names the source in messages, `base` is the folder that
+// relative mesh and material paths start from.
+DropScene read_drop_scene(const toml::table& t, const std::string& path, const std::filesystem::path& base) {
   TomlReader r(t, path);
   DropScene sc = default_drop_scene();
   sc.source = path;
-  const std::filesystem::path base = std::filesystem::path(path).parent_path();
   if (auto m = r.string_opt("material")) {
     const bool is_path = m->find('/') != std::string::npos || std::filesystem::path(*m).extension() == ".toml";
     sc.spec.material = load_material(is_path && std::filesystem::path(*m).is_relative() ? (base / *m).string() : *m);
@@ -303,6 +305,25 @@ DropScene load_drop_scene(const std::string& path) {
   validate_run(sc.spec, path);
   if (sc.spec.settings.d_min >= sc.spec.size) throw InputError(path + ": d_min must be smaller than size");
   return sc;
+}
+
+}  // namespace
+
+DropScene load_drop_scene(const std::string& path) {
+  return read_drop_scene(parse_toml_file(path), path, std::filesystem::path(path).parent_path());
+}
+
+DropScene parse_drop_scene(const std::string& toml_text, const std::string& where, const std::string& base_dir) {
+  if (toml_text.size() > kMaxTomlFileBytes) throw InputError(where + ": text too large");
+  toml::table t;
+  try {
+    t = toml::parse(toml_text, where);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream msg;
+    msg << where << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
+    throw InputError(msg.str());
+  }
+  return read_drop_scene(t, where, base_dir);
 }
 
 }  // namespace breaksim::scene

@@ -31,6 +31,9 @@ DropScene default_drop_scene();
 /// InputError naming the file and key for malformed TOML, unknown keys, wrong units, a missing
 /// or open mesh, or an energy outside the model's range (0, Emax).
 DropScene load_drop_scene(const std::string& path);
+/// The same from TOML text (e.g. built by the Python API from a dict): `where` names the source
+/// in messages; relative mesh and material paths start from `base_dir` (empty: the current folder).
+DropScene parse_drop_scene(const std::string& toml_text, const std::string& where, const std::string& base_dir);
 
 /// How the impact is given; exactly one may be set. Resolves to the impact velocity, checking
 /// the energy against the model's range. Throws InputError.

@@ -81,11 +81,15 @@ model::Material read_material(const toml::table& t, const std::string& where) {
   m.youngs_modulus = r.quantity("youngs_modulus", Dimension::Pressure);
   m.poisson_ratio = r.number("poisson_ratio");
   r.reject_unknown();
-  if (auto err = model::validate(m); !err.empty()) throw InputError(where + ": " + err);
-  check_material_ranges(m, where);
+  check_material(m, where);
   return m;
 }
 }  // namespace
+
+void check_material(const model::Material& m, const std::string& where) {
+  if (auto err = model::validate(m); !err.empty()) throw InputError(where + ": " + err);
+  check_material_ranges(m, where);
+}
 
 model::Material parse_material(const std::string& text, const std::string& where) {
   if (text.size() > kMaxTomlFileBytes) throw InputError(where + ": text too large");

@@ -20,6 +20,9 @@ std::vector<std::string> material_presets();
 model::Material load_material(const std::string& name_or_path);
 
 /// Parses a material from TOML text; `where` names the source in messages.
+/// The checks of a material file on a material built otherwise (e.g. from Python keyword
+/// arguments): model::validate and the plausible ranges; throws InputError "<where>: <key>: ...".
+void check_material(const model::Material& m, const std::string& where);
 model::Material parse_material(const std::string& toml_text, const std::string& where);
 
 }  // namespace breaksim::scene

@@ -15,6 +15,7 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/stop.hpp"
 #include "core/size_distribution.hpp"
 #include "model/tavares.hpp"
 
@@ -82,6 +83,7 @@ DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<Con
     double max_dt = spec.time_limit - lane.time();
     if (out.first_impact_time >= 0 && spec.after > 0) max_dt = std::min(max_dt, out.first_impact_time + spec.after - lane.time());
     if (max_dt < 1e-3 * spec.settings.min_time_step) break;  // at the time limit
+    if (stop_requested()) throw StopRequested();
     lane.step(max_dt);
     out.max_bodies = std::max(out.max_bodies, lane.body_count());
     snap();
@@ -228,6 +230,8 @@ std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int thread
     } catch (const InputError&) {
       throw InputError(error);
     } catch (const std::bad_alloc&) {
+      throw;
+    } catch (const StopRequested&) {
       throw;
     } catch (...) {
       throw std::runtime_error(error);

@@ -199,3 +199,37 @@ TEST(Tavares, SampledFractureEnergiesFollowP0) {
 
 }  // namespace
 }  // namespace breaksim::model
+
+namespace breaksim::model {
+namespace {
+// Far in the lower tail P0(Ek) rounds below 1e-16 (P - 1 == -1): E50b used to overflow in
+// erf_inv there (a 1 J/kg impact on a 1 mm copper-ore particle). It stays finite, below Ek,
+// increasing in Ek, and continuous where the tail formula takes over.
+TEST(Tavares, E50bFiniteFarInTheLowerTail) {
+  const Material m = copper();
+  const double L = 1e-3;
+  double prev = 0.0;
+  for (double E : {1e-3, 0.01, 0.1, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0}) {
+    for (E50bReading r : {E50bReading::Exact, E50bReading::LiteralEq7}) {
+      const double x = e50b(m, L, E, r);
+      EXPECT_TRUE(std::isfinite(x)) << E;
+      EXPECT_GT(x, 0.0) << E;
+      EXPECT_TRUE(std::isfinite(t10(m, L, E, r))) << E;
+    }
+    const double x = e50b(m, L, E);
+    EXPECT_LT(x, E) << E;  // the median of energies below Ek
+    EXPECT_GT(x, prev) << E;
+    prev = x;
+  }
+  // Continuity across the switch: find the energy where P - 1 stops rounding to -1 and compare
+  // both sides. Just above it P = (1 + erf(z)) / 2 keeps about one significant digit (the
+  // cancellation the tail formula avoids), which moves E50b by under 1 %.
+  double lo = 0.1, hi = 50.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    (breakage_probability(m, L, mid) - 1.0 > -1.0 ? hi : lo) = mid;
+  }
+  EXPECT_NEAR(e50b(m, L, lo) / e50b(m, L, hi), 1.0, 1e-2);
+}
+}  // namespace
+}  // namespace breaksim::model
