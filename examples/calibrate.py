@@ -8,7 +8,7 @@ whose fracture energy lies below the test energy is the measured breakage fracti
 maximises the binomial likelihood of those fractions over (E_inf, d0, phi) with scipy, starting
 from a deliberately wrong guess, and prints the recovered parameters beside the true ones.
 
-    PYTHONPATH=build/python python3 examples/calibrate.py [--particles 400] [--plot fit.png]
+    PYTHONPATH=build/python python3 examples/calibrate.py [--particles 2000] [--plot fit.png]
 
 Exit code 0 when every parameter is recovered within --tolerance (relative), 1 otherwise.
 """
@@ -22,7 +22,9 @@ from scipy import optimize
 
 import breaksim as bs
 
-SIZES = np.array([2.0e-3, 4.0e-3, 8.0e-3, 16.0e-3, 32.0e-3])  # size classes (m)
+# Size classes around the material's d0: far below d0, E50 = E_inf (d0/L)^phi only fixes the
+# product E_inf d0^phi, so tests must reach sizes near and above d0 to separate the three.
+SIZE_FACTORS = np.array([1 / 8, 1 / 4, 1 / 2, 1.0, 2.0, 4.0])  # times d0
 PROBABILITIES = np.array([0.05, 0.2, 0.4, 0.6, 0.8, 0.95])      # energies at these true P0
 
 
@@ -30,7 +32,7 @@ def measure(material, particles: int, seed: int):
     """Breakage fractions of `particles` virtual drop tests at each (size, energy)."""
     rng = np.random.default_rng(seed)
     rows = []
-    for L in SIZES:
+    for L in SIZE_FACTORS * material.d0:
         energies = bs.energy_at_probability(material, L, PROBABILITIES)
         for E in energies:
             u = rng.uniform(np.nextafter(0.0, 1.0), 1.0, particles)
@@ -64,7 +66,7 @@ def fit(base, data, guess):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--material", default="copper_ore", help="the known material the data are generated from")
-    ap.add_argument("--particles", type=int, default=400, help="particles per size and energy")
+    ap.add_argument("--particles", type=int, default=2000, help="particles per size and energy")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--tolerance", type=float, default=0.15, help="accepted relative error of each parameter")
     ap.add_argument("--plot", help="PNG of the measured fractions and the fitted P0 (needs matplotlib)")
@@ -96,7 +98,7 @@ def main(argv=None) -> int:
         else:
             fitted = with_size_effect(true, E_inf, d0, phi)
             fig, ax = plt.subplots(figsize=(6, 4))
-            for i, L in enumerate(SIZES):
+            for i, L in enumerate(SIZE_FACTORS * true.d0):
                 sel = data[:, 0] == L
                 ax.plot(data[sel, 1], data[sel, 2] / data[sel, 3], "o", color=f"C{i}", label=f"{L * 1e3:g} mm")
                 e = np.geomspace(data[sel, 1].min() / 2, bs.emax(fitted, L) * 0.999, 200)
