@@ -11,6 +11,10 @@ add_subdirectory(model)
 add_subdirectory(fragmenter)
 add_subdirectory(sim)
 add_subdirectory(scene)
+add_subdirectory(study)
 add_subdirectory(render)
 add_subdirectory(report)
 add_subdirectory(cli)
+
+# Module order and internal headers (tests/layering.cmake).
+add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)

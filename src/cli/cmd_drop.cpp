@@ -71,7 +71,7 @@ int run(const DropOptions& o) {
     c.probability = 0.5;  // the default energy belongs to the default material and size
   }
   scene::apply_impact(sc, c, "options");
-  scene::validate_settings(sc.spec.settings, "options");
+  sim::validate_settings(sc.spec.settings, "options");
   scene::validate_run(sc.spec, "options");
   if (sc.spec.settings.d_min >= sc.spec.size) throw InputError("--d-min: must be smaller than the particle size");
   if (!sc.warning.empty()) std::cerr << "breaksim: warning: " << sc.warning << "\n";

@@ -23,6 +23,7 @@
 #include "model/tavares.hpp"
 #include "scene/materials.hpp"
 #include "scene/mesh.hpp"
+#include "study/fragment_study.hpp"
 
 namespace breaksim::cli {
 namespace {
@@ -197,38 +198,6 @@ std::vector<std::string> split(const std::string& s) {
   return v;
 }
 
-// CPU time of the calling thread (unit: ms): what a parent costs, whatever else the machine runs.
-double thread_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
-
-// A point on the parent's surface in a direction drawn uniformly from the seed: where a particle
-// of random orientation touches the anvil first is, to first order, anywhere on its surface.
-Vec3 random_surface_point(const ConvexPolyhedron& p, std::uint64_t seed) {
-  std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
-  std::normal_distribution<double> g;
-  Vec3 d(g(rng), g(rng), g(rng));
-  d.normalize();
-  const Vec3 c = mass_properties(p).centroid;
-  double t = 1e300;
-  for (size_t f = 0; f < p.faces.size(); ++f) {
-    Vec3 n;
-    double off;
-    face_plane(p, f, n, off);
-    const double cn = n.dot(d);
-    if (cn > 1e-12) t = std::min(t, (off - n.dot(c)) / cn);
-  }
-  return c + t * d;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 int run_study(const StudyOptions& o) {
   const double L = parse_quantity(o.size, Dimension::Length, "--size");
   if (!(L > 0)) throw InputError("--size: must be positive");
@@ -245,11 +214,7 @@ int run_study(const StudyOptions& o) {
   const scene::LoadedShape shape = scene::load_shape(o.mesh);
   const ConvexPolyhedron parent = scaled_to_sieve_size(shape.shape, L);
 
-  struct Case {
-    model::Material mat;
-    double P, E, t10;
-  };
-  std::vector<Case> cases;
+  std::vector<study::FragmentCase> cases;
   for (const std::string& name : split(o.materials)) {
     const model::Material m = scene::load_material(name);
     for (double P : parse_quantity_list(o.probabilities, Dimension::Dimensionless, "--probabilities")) {
@@ -274,60 +239,34 @@ int run_study(const StudyOptions& o) {
                "err_L1.2,err_L1.5,err_L2,err_L4,err_L10,max_spread_sd_points,mean_single_max_error_points,"
                "mean_fragments,mean_fines_percent,mean_tessellations,mean_tessellation_equivalents,mean_cpu_ms,"
                "median_cpu_ms\n";
-  const std::vector<double> sieves = fragmenter::fine_sieves(L, st.d_min);
-  for (const Case& c : cases) {
-    const SizeDistribution target = model::progeny_distribution(c.mat, L, c.t10);
-    std::vector<double> sum(sieves.size(), 0.0), sum2(sieves.size(), 0.0);
-    double single = 0, nfr = 0, fines = 0, tess = 0, equiv = 0, t10sum = 0;
-    std::vector<double> cpu;
-    for (int seed = 1; seed <= o.seeds; ++seed) {
-      fragmenter::FragmentRequest rq{parent, c.mat.density, target, std::nullopt, static_cast<std::uint64_t>(seed)};
-      if (o.random_impact) rq.impact_point = random_surface_point(parent, static_cast<std::uint64_t>(seed));
-      const double c0 = thread_cpu_ms();
-      const fragmenter::FragmentResult r = fragmenter::fragment(rq, st);
-      cpu.push_back(thread_cpu_ms() - c0);
-      const fragmenter::PsdComparison p = fragmenter::compare_psd(r, target, st.d_min, sieves);
-      for (const auto& f : r.fragments) {
-        cells_csv << c.mat.name << "," << c.t10 << "," << seed << "," << f.volume / r.parent_volume << ","
-                  << f.sieve_size / L << "," << f.planned_size / L << "\n";
-      }
-      for (size_t k = 0; k < sieves.size(); ++k) {
-        sum[k] += p.passing[k];
-        sum2[k] += p.passing[k] * p.passing[k];
-      }
-      single += p.max_error;
-      t10sum += p.t10;
-      nfr += static_cast<double>(r.fragments.size());
-      fines += 100.0 * r.fines.mass / r.parent_mass;
-      tess += r.stats.tessellations;
-      equiv += r.stats.tessellation_equivalents;
+  study::FragmentStudySetup setup;
+  setup.parent = parent;
+  setup.size = L;
+  setup.settings = st;
+  setup.seeds = o.seeds;
+  setup.random_impact = o.random_impact;
+  for (const study::FragmentCase& c : cases) {
+    const study::FragmentCaseResult r = study::run_fragment_case(setup, c);
+    for (const study::FragmentCell& f : r.cells) {
+      cells_csv << c.material.name << "," << c.t10 << "," << f.seed << "," << f.volume_fraction << "," << f.size_over_L
+                << "," << f.planned_size_over_L << "\n";
     }
-    const double n = o.seeds;
-    double worst = 0, at = 0, spread = 0;
-    for (size_t k = 0; k < sieves.size(); ++k) {
-      const double mean = sum[k] / n, tgt = target.passing(sieves[k]);
-      const double sd = o.seeds > 1 ? std::sqrt(std::max(0.0, (sum2[k] - n * mean * mean) / (n - 1))) : 0.0;
-      spread = std::max(spread, sd);
-      if (std::abs(mean - tgt) > worst) {
-        worst = std::abs(mean - tgt);
-        at = sieves[k] / L;
-      }
-      curves << c.mat.name << "," << (std::isnan(c.P) ? std::string("") : num(c.P)) << "," << num(c.t10) << ","
-             << sieves[k] << "," << sieves[k] / L << "," << tgt << "," << mean << "," << sd << "\n";
+    const std::string P = std::isnan(c.probability) ? std::string("") : num(c.probability);
+    for (size_t k = 0; k < r.sieves.size(); ++k) {
+      curves << c.material.name << "," << P << "," << num(c.t10) << "," << r.sieves[k] << "," << r.sieves[k] / L << ","
+             << r.target[k] << "," << r.mean[k] << "," << r.spread_sd[k] << "\n";
     }
     auto anchor = [&](double ratio) {
-      for (size_t k = 0; k < sieves.size(); ++k) {
-        if (std::abs(sieves[k] - L / ratio) <= 1e-9 * L) return num(sum[k] / n - target.passing(sieves[k]));
-      }
-      return std::string("");
+      const std::optional<double> e = r.anchor_error(L, ratio);
+      return e ? num(*e) : std::string("");
     };
-    std::cout << c.mat.name << "," << (std::isnan(c.P) ? std::string("") : num(c.P)) << ","
-              << (std::isnan(c.E) ? std::string("") : num(c.E)) << "," << num(c.t10) << "," << o.seeds << ","
-              << num(worst) << "," << num(at) << "," << num(std::abs(t10sum / n - target.passing(0.1 * L))) << ","
-              << anchor(1.2) << "," << anchor(1.5) << "," << anchor(2) << "," << anchor(4) << "," << anchor(10) << ","
-              << num(spread) << "," << num(single / n) << "," << num(nfr / n) << "," << num(fines / n) << ","
-              << num(tess / n) << "," << num(equiv / n) << ","
-              << num(std::accumulate(cpu.begin(), cpu.end(), 0.0) / n) << "," << num(median(cpu)) << std::endl;
+    std::cout << c.material.name << "," << P << "," << (std::isnan(c.energy) ? std::string("") : num(c.energy)) << ","
+              << num(c.t10) << "," << o.seeds << "," << num(r.max_mean_error) << "," << num(r.at_size_over_L) << ","
+              << num(r.mean_t10_error) << "," << anchor(1.2) << "," << anchor(1.5) << "," << anchor(2) << ","
+              << anchor(4) << "," << anchor(10) << "," << num(r.max_spread_sd) << "," << num(r.mean_single_max_error)
+              << "," << num(r.mean_fragments) << "," << num(r.mean_fines_percent) << "," << num(r.mean_tessellations)
+              << "," << num(r.mean_tessellation_equivalents) << "," << num(r.mean_cpu_ms) << "," << num(r.median_cpu_ms)
+              << std::endl;
   }
   for (const auto& [path, text] : {std::pair{&curves_path, &curves}, std::pair{&cells_path, &cells_csv}}) {
     if (path->empty()) continue;

@@ -37,8 +37,9 @@ int run_model(const ModelOptions& o) {
   const model::Material mat = scene::load_material(o.material);
   const double L = parse_quantity(o.size, Dimension::Length, "--size");
   if (!(L > 0)) throw InputError("--size: must be positive");
-  const auto reading = o.e50b == "literal" ? model::E50bReading::LiteralEq7 : model::E50bReading::Exact;
-  const auto progeny = o.progeny == "gaudin" ? model::ProgenyModel::GaudinSchuhmann : model::ProgenyModel::IncompleteBeta;
+  // Both checked against the name tables by the options.
+  const auto reading = enum_from_name(model::kE50bReadingNames, o.e50b).value_or(model::E50bReading::Exact);
+  const auto progeny = enum_from_name(model::kProgenyModelNames, o.progeny).value_or(model::ProgenyModel::IncompleteBeta);
   const double Emax = model::emax(mat, L);
   auto check_energy = [&](double E, const char* what) {
     if (E < 0) throw InputError(std::string(what) + ": energy " + num(E) + " J/kg is negative");
@@ -122,9 +123,9 @@ void add_model_command(CLI::App& app, int& exit_code) {
   c->add_option("--probabilities", o->probabilities, "Comma-separated breakage probabilities in (0,1)");
   c->add_option("--format", o->format, "Output format")->check(CLI::IsMember({"csv", "json"}))->capture_default_str();
   c->add_option("--e50b", o->e50b, "E50b reading: exact (default) or literal eq. 7")
-      ->check(CLI::IsMember({"exact", "literal"}))->capture_default_str();
+      ->check(CLI::IsMember(enum_names(model::kE50bReadingNames)))->capture_default_str();
   c->add_option("--progeny", o->progeny, "Progeny distribution: beta (eq. 9) or gaudin (eq. 8)")
-      ->check(CLI::IsMember({"beta", "gaudin"}))->capture_default_str();
+      ->check(CLI::IsMember(enum_names(model::kProgenyModelNames)))->capture_default_str();
   c->add_flag("--psd", o->psd, "Print the cumulative progeny distribution at --energy on a sqrt(2) series L..L/100");
   c->add_option("--energy", o->energy, "Specific energy for --psd (J/kg)");
   c->callback([o, &exit_code] { exit_code = run_model(*o); });

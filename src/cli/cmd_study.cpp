@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/drop_report.hpp"
-#include "cli/validation.hpp"
+#include "study/settings_study.hpp"
 #include "core/error.hpp"
 #include "cli/cli_common.hpp"
 #include "core/output_dir.hpp"
@@ -33,61 +33,7 @@ struct StudyOptions {
   std::string after = "2 ms";
 };
 
-struct Config {
-  std::string name;
-  sim::SimSettings settings;
-  int threads = 2;
-};
-
-struct Errors {
-  double wall = 0;
-  double breakage_deviation = 0;  // mean |fraction - model| / half-width of the 95 % interval
-  double t10_error = 0;           // max |t10 - model t10| (points)
-  double psd_gap = 0;             // max PSD gap (points)
-  double rebound = 0;             // mean rebound energy ratio of unbroken particles
-  double rebound_error = 0;       // |rebound - reference rebound|
-  double mass_error = 0;
-  double normalised = 0;          // max of each error over its target
-};
-
 int run_followup_study(const StudyOptions& o, const std::vector<model::Material>& mats);
-
-Errors evaluate(const StudyOptions& o, const std::vector<model::Material>& mats, const Config& c) {
-  Errors e;
-  scene::DropScene base = scene::default_drop_scene();
-  base.spec.seed = static_cast<std::uint64_t>(o.seed);
-  base.spec.stop_after_first_impact = true;
-  base.spec.settings = c.settings;
-  const auto t0 = std::chrono::steady_clock::now();
-  int rows = 0, rebound_rows = 0;
-  std::vector<scene::DropScene> bases;
-  std::vector<std::vector<double>> energies;
-  for (const model::Material& m : mats) {
-    bases.push_back(base);
-    bases.back().spec.material = m;
-    energies.push_back(validation_energies(m, base.spec.size, o.energy_count));
-  }
-  for (const MaterialResult& r : run_validations(bases, energies, o.particles, c.threads, {})) {
-    for (const EnergyRow& row : r.rows) {
-      const double half = 0.5 * (row.ci95_high - row.ci95_low);
-      e.breakage_deviation += half > 0 ? std::abs(row.fraction_broken - row.model_P0_absorbed) / half : 0.0;
-      ++rows;
-      if (row.broken > 0) {
-        e.t10_error = std::max(e.t10_error, std::abs(row.t10 - row.model_t10));
-        e.psd_gap = std::max(e.psd_gap, row.max_psd_error_points);
-      }
-      if (row.broken < row.particles) {
-        e.rebound += row.rebound_energy_ratio;
-        ++rebound_rows;
-      }
-      e.mass_error = std::max(e.mass_error, row.mass_error_relative);
-    }
-  }
-  e.breakage_deviation /= std::max(1, rows);
-  e.rebound /= std::max(1, rebound_rows);
-  e.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return e;
-}
 
 int run(const StudyOptions& o) {
   if (o.particles < 1 || o.energy_count < 1) throw InputError("--particles and --energy-count must be at least 1");
@@ -101,6 +47,11 @@ int run(const StudyOptions& o) {
   if (o.followup) return run_followup_study(o, mats);
   StagedDir out(o.out, "study", o.force);
 
+  using study::Config;
+  using study::Errors;
+  const auto evaluate = [&](const Config& c) {
+    return study::evaluate(mats, c, o.particles, o.energy_count, static_cast<std::uint64_t>(o.seed));
+  };
   const sim::SimSettings d;
   std::vector<Config> grid;
   grid.push_back({"default", d, 2});
@@ -120,14 +71,13 @@ int run(const StudyOptions& o) {
   ref.settings.max_motion_fraction /= 10;
   ref.settings.max_time_step /= 10;
   std::cerr << "study: reference run (steps / 10)\n";
-  const Errors eref = evaluate(o, mats, ref);
+  const Errors eref = evaluate(ref);
 
   std::vector<Errors> res;
   for (const Config& c : grid) {
     std::cerr << "study: " << c.name << "\n";
-    Errors e = evaluate(o, mats, c);
-    e.rebound_error = std::abs(e.rebound - eref.rebound);
-    e.normalised = std::max({e.breakage_deviation / 1.0, e.t10_error / 0.5, e.psd_gap / 2.0, e.rebound_error / 0.01});
+    Errors e = evaluate(c);
+    study::score_against_reference(e, eref);
     res.push_back(e);
   }
   std::ostringstream csv;
@@ -178,128 +128,17 @@ int run(const StudyOptions& o) {
 // Drops at P0 = 50 % of each material followed for `after` past the first impact (with
 // re-breakage), each setting against a reference with a ten times smaller step bound.
 
-// Tolerances of the follow-up against the reference (see the README, "Accuracy of the
-// follow-up"): a setting is within them when every normalised error is <= 1.
-// Counts and energies are pooled over the materials; the distribution gap is the largest.
-constexpr double kTolPsdPoints = 2.0;        // final progeny distribution (fragments + fines)
-constexpr double kTolSecondaryEvents = 0.15; // number of secondary events, relative
-constexpr double kTolSecondaryEnergy = 0.10; // their total energy, relative
-constexpr double kTolRebreaks = 0.25;        // re-breakages, relative to max(reference, 4)
-constexpr double kTolKinetic = 0.05;         // kinetic energy at the end, relative
-constexpr double kTolCreated = 1e-3;         // energy created / impact energy (the hard cases' solver bound)
-
-struct FollowStats {
-  std::vector<double> sieves, passing;  // final progeny, fragments + fines (m, %)
-  int secondary_events = 0;             // events after each lane's first
-  double secondary_energy = 0;          // J
-  int rebreaks = 0;                     // breakages after each lane's first event
-  double kinetic_end = 0, impact = 0, created = 0;  // J
-  double mass_error = 0, wall = 0, cpu = 0;
-  std::uint64_t steps = 0;
-  int broken_first = 0;                 // particles broken at their first impact
-};
-
-struct FollowConfig {
-  std::string name;
-  sim::SimSettings settings;
-};
-
-std::vector<FollowStats> run_followup(const StudyOptions& o, const std::vector<model::Material>& mats,
-                                      const sim::SimSettings& settings, double after) {
-  std::vector<sim::DropSpec> specs;
-  for (const model::Material& m : mats) {
-    scene::DropScene sc = scene::default_drop_scene();
-    sc.spec.material = m;
-    sc.spec.count = o.particles;
-    sc.spec.seed = static_cast<std::uint64_t>(o.seed);
-    sc.spec.after = after;
-    sc.spec.settings = settings;
-    scene::ImpactChoice c;
-    c.probability = 0.5;
-    scene::apply_impact(sc, c, "follow-up study");
-    specs.push_back(sc.spec);
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<sim::DropResult> rs = sim::run_drops(specs, 2);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::vector<FollowStats> out;
-  for (size_t m = 0; m < mats.size(); ++m) {
-    const sim::DropResult& r = rs[m];
-    FollowStats f;
-    f.wall = wall;
-    f.cpu = r.lane_cpu_seconds;
-    f.sieves = sqrt2_sieve_series(specs[m].size, specs[m].settings.d_min);
-    std::vector<double> sizes, masses;
-    for (const sim::DropParticle& p : r.particles) {
-      sizes.insert(sizes.end(), p.progeny_sizes.begin(), p.progeny_sizes.end());
-      sizes.insert(sizes.end(), p.fines_sizes.begin(), p.fines_sizes.end());
-      masses.insert(masses.end(), p.progeny_masses.begin(), p.progeny_masses.end());
-      masses.insert(masses.end(), p.fines_masses.begin(), p.fines_masses.end());
-      f.kinetic_end += p.kinetic_energy_end;
-      f.broken_first += p.broken;
-    }
-    f.passing = passing_of(f.sieves, sizes, masses);
-    for (const auto& lane : r.events) {
-      for (size_t k = 0; k < lane.size(); ++k) {
-        if (k > 0) {
-          ++f.secondary_events;
-          f.secondary_energy += lane[k].energy;
-          f.rebreaks += lane[k].broke_a + lane[k].broke_b;
-        }
-      }
-    }
-    f.impact = r.impact_energy;
-    f.created = r.kinetic_energy_created;
-    f.mass_error = r.max_mass_error_relative;
-    f.steps = r.steps;
-    out.push_back(std::move(f));
-  }
-  return out;
-}
-
-struct FollowErrors {
-  double psd = 0, events = 0, energy = 0, rebreaks = 0, kinetic = 0, created = 0, normalised = 0;
-};
-
-FollowStats totals(const std::vector<FollowStats>& v) {
-  FollowStats t;
-  for (const FollowStats& f : v) {
-    t.secondary_events += f.secondary_events;
-    t.secondary_energy += f.secondary_energy;
-    t.rebreaks += f.rebreaks;
-    t.kinetic_end += f.kinetic_end;
-    t.created += f.created;
-    t.impact += f.impact;
-    t.mass_error = std::max(t.mass_error, f.mass_error);
-    t.steps += f.steps;
-    t.cpu += f.cpu;
-    t.broken_first += f.broken_first;
-    t.wall = f.wall;
-  }
-  return t;
-}
-
-FollowErrors compare(const std::vector<FollowStats>& a, const std::vector<FollowStats>& ref) {
-  FollowErrors e;
-  auto rel = [](double x, double r) { return std::abs(x - r) / std::max(std::abs(r), 1e-300); };
-  for (size_t m = 0; m < a.size(); ++m) {
-    for (size_t k = 0; k < a[m].passing.size(); ++k) e.psd = std::max(e.psd, std::abs(a[m].passing[k] - ref[m].passing[k]));
-  }
-  const FollowStats t = totals(a), r = totals(ref);
-  e.events = rel(t.secondary_events, r.secondary_events);
-  e.energy = rel(t.secondary_energy, r.secondary_energy);
-  e.rebreaks = std::abs(t.rebreaks - r.rebreaks) / std::max(4.0, 1.0 * r.rebreaks);
-  e.kinetic = rel(t.kinetic_end, r.kinetic_end);
-  e.created = t.created / t.impact;
-  e.normalised = std::max({e.psd / kTolPsdPoints, e.events / kTolSecondaryEvents, e.energy / kTolSecondaryEnergy,
-                           e.rebreaks / kTolRebreaks, e.kinetic / kTolKinetic, e.created / kTolCreated});
-  return e;
-}
-
 int run_followup_study(const StudyOptions& o, const std::vector<model::Material>& mats) {
   const double after = parse_quantity(o.after, Dimension::Time, "--after");
   if (!(after > 0)) throw InputError("--after: must be positive");
   StagedDir out(o.out, "study", o.force);
+  using study::FollowConfig;
+  using study::FollowErrors;
+  using study::FollowStats;
+  using namespace study::followup_tolerance;
+  const auto followup = [&](const std::vector<model::Material>& m, const sim::SimSettings& settings, double t) {
+    return study::run_followup(m, settings, o.particles, static_cast<std::uint64_t>(o.seed), t);
+  };
   const sim::SimSettings d;
   std::vector<FollowConfig> grid{{"default", d}};
   auto vary = [&](const std::string& name, auto set) {
@@ -320,7 +159,7 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
   rs.max_motion_fraction /= 10;
   rs.max_time_step /= 10;
   std::cerr << "study --followup: reference run (step bound / 10)\n";
-  const std::vector<FollowStats> ref = run_followup(o, mats, rs, after);
+  const std::vector<FollowStats> ref = followup(mats, rs, after);
 
   std::ostringstream csv;
   csv << std::setprecision(6)
@@ -334,7 +173,7 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
   j["tolerances"] = {{"psd_points", kTolPsdPoints}, {"secondary_events_relative", kTolSecondaryEvents},
                      {"secondary_energy_relative", kTolSecondaryEnergy}, {"rebreaks_relative_to_max_ref_4", kTolRebreaks},
                      {"kinetic_energy_end_relative", kTolKinetic}, {"energy_created_relative", kTolCreated}};
-  const FollowStats rt = totals(ref);
+  const FollowStats rt = study::totals(ref);
   j["reference"] = {{"wall_seconds", rt.wall}, {"cpu_seconds", rt.cpu}, {"broken_first_impact", rt.broken_first}, {"steps", rt.steps}, {"secondary_events", rt.secondary_events},
                     {"secondary_energy_J", rt.secondary_energy}, {"rebreaks", rt.rebreaks},
                     {"kinetic_energy_end_J", rt.kinetic_end}, {"energy_created_J", rt.created},
@@ -345,9 +184,9 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
   std::vector<double> cost, err;
   for (const FollowConfig& c : grid) {
     std::cerr << "study --followup: " << c.name << "\n";
-    const std::vector<FollowStats> st = run_followup(o, mats, c.settings, after);
-    const FollowErrors e = compare(st, ref);
-    const FollowStats t = totals(st);
+    const std::vector<FollowStats> st = followup(mats, c.settings, after);
+    const FollowErrors e = study::compare(st, ref);
+    const FollowStats t = study::totals(st);
     csv << '"' << c.name << "\"," << t.wall << "," << t.cpu << "," << t.broken_first << "," << t.steps << "," << e.psd << "," << t.secondary_events << ","
         << e.events << "," << t.secondary_energy << "," << e.energy << "," << t.rebreaks << "," << e.rebreaks << ","
         << t.kinetic_end << "," << e.kinetic << "," << t.created << "," << e.created << "," << t.mass_error << ","

@@ -7,20 +7,21 @@
 #include <set>
 #include <memory>
 #include <sstream>
+#include <variant>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_common.hpp"
 #include "cli/drop_report.hpp"
-#include "cli/validation.hpp"
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
 #include "core/units.hpp"
 #include "model/tavares.hpp"
 #include "report/plot.hpp"
 #include "scene/materials.hpp"
-#include "sim/lane.hpp"
+#include "study/repeated.hpp"
+#include "study/validation.hpp"
 
 namespace breaksim::cli {
 namespace {
@@ -70,30 +71,15 @@ private:
   std::chrono::steady_clock::time_point t0_;
 };
 
-nlohmann::ordered_json row_json(const EnergyRow& r) {
-  return {{"nominal_energy_J_per_kg", r.nominal_energy},
-          {"absorbed_energy_mean_J_per_kg", r.absorbed_mean},
-          {"absorbed_energy_sd_J_per_kg", r.absorbed_sd},
-          {"particles", r.particles},
-          {"broken", r.broken},
-          {"fraction_broken", r.fraction_broken},
-          {"ci95_low", r.ci95_low},
-          {"ci95_high", r.ci95_high},
-          {"model_P0_nominal", r.model_P0_nominal},
-          {"model_P0_absorbed", r.model_P0_absorbed},
-          {"model_inside_ci95", r.model_inside_ci},
-          {"t10", r.t10},
-          {"t10_resolved", r.t10_resolved},
-          {"model_t10", r.model_t10},
-          {"max_psd_error_points", r.max_psd_error_points},
-          {"psd_consistent", r.psd_consistent},
-          {"mass_error_relative", r.mass_error_relative},
-          {"rebound_energy_ratio", r.rebound_energy_ratio},
-          {"steps", r.steps},
-          {"wall_seconds", r.wall_seconds}};
+nlohmann::ordered_json row_json(const study::EnergyRow& r) {
+  nlohmann::ordered_json j;
+  for (const study::EnergyColumn& c : study::energy_columns()) {
+    std::visit([&](auto v) { j[c.json_key] = v; }, c.value(r));
+  }
+  return j;
 }
 
-void write_plots(const std::filesystem::path& dir, const model::Material& mat, double L, const MaterialResult& res) {
+void write_plots(const std::filesystem::path& dir, const model::Material& mat, double L, const study::MaterialResult& res) {
   using report::Chart;
   using report::Series;
   const std::string name = res.material;          // for titles
@@ -115,7 +101,7 @@ void write_plots(const std::filesystem::path& dir, const model::Material& mat, d
   }
   Series sim{"simulated, 95 % interval (vs nominal energy)", {}, {}, {}, {}, Series::Points, 3};
   Series abs{"model at the absorbed energies", {}, {}, {}, {}, Series::Points, 2};
-  for (const EnergyRow& r : res.rows) {
+  for (const study::EnergyRow& r : res.rows) {
     sim.x.push_back(r.nominal_energy);
     sim.y.push_back(r.fraction_broken);
     sim.y_low.push_back(r.ci95_low);
@@ -141,7 +127,7 @@ void write_plots(const std::filesystem::path& dir, const model::Material& mat, d
   Series ts{"simulated: fragments + fines", {}, {}, {}, {}, Series::Points, 3};
   Series tr{"simulated: fragments only", {}, {}, {}, {}, Series::Points, 1};
   Series tb{"model at the breaking energies", {}, {}, {}, {}, Series::Points, 2};
-  for (const EnergyRow& r : res.rows) {
+  for (const study::EnergyRow& r : res.rows) {
     if (r.broken == 0) continue;
     ts.x.push_back(r.nominal_energy);
     ts.y.push_back(r.t10);
@@ -155,8 +141,8 @@ void write_plots(const std::filesystem::path& dir, const model::Material& mat, d
   report::write_png(t, (dir / (file + "_t10.png")).string());
 
   // Progeny size distributions at four energies with breakage (Figs. 5-6 of the paper).
-  std::vector<const EnergyRow*> broken;
-  for (const EnergyRow& r : res.rows)
+  std::vector<const study::EnergyRow*> broken;
+  for (const study::EnergyRow& r : res.rows)
     if (r.broken > 0) broken.push_back(&r);
   if (broken.empty()) return;
   std::vector<size_t> picks;
@@ -166,7 +152,7 @@ void write_plots(const std::filesystem::path& dir, const model::Material& mat, d
   }
   std::vector<Chart> panels;
   for (size_t i : picks) {
-    const EnergyRow& r = *broken[i];
+    const study::EnergyRow& r = *broken[i];
     Chart c;
     std::ostringstream title;
     title << name << ", " << std::setprecision(4) << r.nominal_energy << " J/kg (" << r.broken << " broken)";
@@ -194,18 +180,18 @@ void write_plots(const std::filesystem::path& dir, const model::Material& mat, d
   report::write_png_grid(panels, panels.size() > 2 ? 2 : 1, panels.size() > 1 ? 2 : 1, (dir / (file + "_psd.png")).string());
 }
 
-std::string table_csv(const MaterialResult& res) {
+std::string table_csv(const study::MaterialResult& res) {
   std::ostringstream o;
   o << std::setprecision(8);
-  o << "nominal_energy_J_per_kg,absorbed_mean_J_per_kg,absorbed_sd_J_per_kg,particles,broken,fraction_broken,ci95_low,"
-       "ci95_high,model_P0_nominal,model_P0_absorbed,model_inside_ci95,t10,t10_resolved,model_t10,max_psd_error_points,"
-       "mass_error_relative,rebound_energy_ratio,wall_seconds\n";
-  for (const EnergyRow& r : res.rows) {
-    o << r.nominal_energy << "," << r.absorbed_mean << "," << r.absorbed_sd << "," << r.particles << "," << r.broken << ","
-      << r.fraction_broken << "," << r.ci95_low << "," << r.ci95_high << "," << r.model_P0_nominal << ","
-      << r.model_P0_absorbed << "," << r.model_inside_ci << "," << r.t10 << "," << r.t10_resolved << "," << r.model_t10
-      << "," << r.max_psd_error_points << "," << r.mass_error_relative << "," << r.rebound_energy_ratio << ","
-      << r.wall_seconds << "\n";
+  const std::vector<study::EnergyColumn>& columns = study::energy_columns();
+  for (size_t k = 0; k < columns.size(); ++k) o << (k ? "," : "") << columns[k].csv_key;
+  o << "\n";
+  for (const study::EnergyRow& r : res.rows) {
+    for (size_t k = 0; k < columns.size(); ++k) {
+      o << (k ? "," : "");
+      std::visit([&](auto v) { o << v; }, columns[k].value(r));
+    }
+    o << "\n";
   }
   return o.str();
 }
@@ -224,72 +210,22 @@ int run_repeated(const ValidateOptions& o, const std::vector<model::Material>& m
   const auto t0 = std::chrono::steady_clock::now();
   for (const model::Material& mat : mats) {
     for (double f : fractions) {
-      const double L = base.spec.size;
-      const double Ek = f * model::e50(mat, L);
-      const double v = std::sqrt(2 * Ek);
-      int agree = 0, n_broken = 0;
-      std::vector<int> hist_sim(o.max_impacts + 2, 0), hist_model(o.max_impacts + 2, 0), hist_nominal(o.max_impacts + 2, 0);
-      for (int i = 0; i < o.particles; ++i) {
-        sim::SimSettings s = base.spec.settings;
-        s.gravity = 0;  // each impact is relaunched: the flight does not matter
-        sim::Lane lane(mat, s, static_cast<std::uint64_t>(o.seed) * 7919 + static_cast<std::uint64_t>(i), true, 0.05);
-        // The particle falls face-down so that each impact loads it with v^2/2.
-        sim::InitialBody b;
-        b.shape = transformed(scaled_to_sieve_size(base.spec.shape, L), Mat3::Identity(), Vec3::Zero());
-        double zmin = 1e300;
-        for (const Vec3& p : b.shape.vertices) zmin = std::min(zmin, p.z());
-        const Vec3 start(0, 0, 1e-3 * L - zmin);
-        b.shape = transformed(b.shape, Mat3::Identity(), Vec3(0, 0, 1e-3 * L - zmin));
-        b.velocity = Vec3(0, 0, -v);
-        b.size = L;
-        const int id = lane.add(b);
-        const Vec3 c0 = lane.bodies()[0].position;
-        const double E0 = lane.bodies()[0].initial_fracture_energy;
-        int impacts = 0;
-        double absorbed = 0;
-        while (lane.broken_count() == 0 && impacts < o.max_impacts) {
-          const size_t n = lane.events().size();
-          while (lane.events().size() == n && lane.time() < 1.0) lane.step(1.0);
-          if (lane.events().size() == n) break;
-          ++impacts;
-          absorbed = lane.events().back().specific_energy_a;
-          if (lane.broken_count()) break;
-          while (lane.bodies_in_contact() > 0) lane.step(1.0);
-          lane.relaunch(id, c0, Vec3(0, 0, -v), /*initial_orientation=*/true);
-        }
-        // Model: the same fracture energy, impacts of the absorbed energy (each relaunch
-        // repeats the same pose, so every impact loads the particle alike).
-        auto impacts_to_failure = [&](double e) {
-          int n = 0;
-          for (double En = E0; n < o.max_impacts;) {
-            ++n;
-            const model::ImpactOutcome r = model::apply_impact(mat.gamma, En, e);
-            if (r.broke) return n;
-            En = r.threshold;
-          }
-          return o.max_impacts + 1;
-        };
-        const int predicted = impacts_to_failure(absorbed);
-        const int nominal = impacts_to_failure(Ek);
-        hist_nominal[nominal > o.max_impacts ? o.max_impacts + 1 : nominal]++;
-        const bool broke = lane.broken_count() > 0;
-        n_broken += broke;
-        agree += broke ? impacts == predicted : predicted > o.max_impacts;  // both unbroken also agree
-        hist_sim[broke ? impacts : o.max_impacts + 1]++;
-        hist_model[predicted > o.max_impacts ? o.max_impacts + 1 : predicted]++;
-        csv << mat.name << "," << f << "," << i << "," << E0 << "," << absorbed << "," << (broke ? impacts : -1) << ","
-            << (predicted > o.max_impacts ? -1 : predicted) << "," << (nominal > o.max_impacts ? -1 : nominal) << "\n";
+      const study::RepeatedCase rc = study::run_repeated_impacts(mat, base.spec, f, o.particles,
+                                                                 static_cast<std::uint64_t>(o.seed), o.max_impacts);
+      for (const study::RepeatedParticle& p : rc.rows) {
+        csv << mat.name << "," << f << "," << p.index << "," << p.fracture_energy << "," << p.absorbed << ","
+            << p.impacts_simulated << "," << p.impacts_model << "," << p.impacts_model_nominal << "\n";
       }
       j["results"].push_back({{"material", mat.name},
                               {"fraction_of_E50", f},
-                              {"impact_energy_J_per_kg", Ek},
+                              {"impact_energy_J_per_kg", rc.impact_energy},
                               {"particles", o.particles},
-                              {"broken_within_max_impacts", n_broken},
-                              {"same_count_as_model", agree},
-                              {"histogram_simulated", hist_sim},
-                              {"histogram_model", hist_model},
-                              {"histogram_model_at_nominal_energy", hist_nominal}});
-      std::cerr << "repeated: " << mat.name << " at " << f << " E50: " << agree << "/" << o.particles
+                              {"broken_within_max_impacts", rc.broken},
+                              {"same_count_as_model", rc.same_count_as_model},
+                              {"histogram_simulated", rc.histogram_simulated},
+                              {"histogram_model", rc.histogram_model},
+                              {"histogram_model_at_nominal_energy", rc.histogram_model_nominal}});
+      std::cerr << "repeated: " << mat.name << " at " << f << " E50: " << rc.same_count_as_model << "/" << o.particles
                 << " at the impact count the damage law predicts (or both unbroken after --max-impacts)\n";
     }
   }
@@ -329,7 +265,7 @@ int run(const ValidateOptions& o) {
         }
       }
     } else {
-      energies.push_back(validation_energies(m, base.spec.size, o.energy_count));
+      energies.push_back(study::validation_energies(m, base.spec.size, o.energy_count));
     }
     total += static_cast<int>(energies.back().size()) * o.particles;
   }
@@ -360,12 +296,12 @@ int run(const ValidateOptions& o) {
     bases.push_back(base);
     bases.back().spec.material = mt;
   }
-  const std::vector<MaterialResult> all =
-      run_validations(bases, energies, o.particles, o.threads, [&](int done, int) { bar.update("drops", done); });
+  const std::vector<study::MaterialResult> all =
+      study::run_validations(bases, energies, o.particles, o.threads, [&](int done, int) { bar.update("drops", done); });
   for (size_t m = 0; m < mats.size(); ++m) {
-    const MaterialResult& res = all[m];
+    const study::MaterialResult& res = all[m];
     nlohmann::ordered_json mj = {{"material", res.material}, {"E50_J_per_kg", model::e50(mats[m], base.spec.size)}};
-    for (const EnergyRow& r : res.rows) {
+    for (const study::EnergyRow& r : res.rows) {
       mj["energies"].push_back(row_json(r));
       ++rows_total;
       inside += r.model_inside_ci;
@@ -373,22 +309,12 @@ int run(const ValidateOptions& o) {
       psd_ok += r.broken == 0 || r.max_psd_error_points <= 2.0;
       psd_consistent += r.broken == 0 || r.psd_consistent;
     }
-    // Pooled over the energies (every particle has the same mass): the progeny of all broken
-    // particles against the model's distribution at their own t10, at every size of the grid.
+    // Pooled over the energies: the progeny of all broken particles against the model.
     {
-      std::vector<double> gap;
-      int nb = 0;
-      for (const EnergyRow& r : res.rows) {
-        if (r.broken == 0) continue;
-        gap.resize(r.sieves.size(), 0.0);
-        for (size_t k = 0; k < r.sieves.size(); ++k) gap[k] += r.broken * (r.passing[k] - r.model_passing[k]);
-        nb += r.broken;
-      }
-      double g = 0;
-      for (double x : gap) g = std::max(g, std::abs(x) / std::max(1, nb));
-      mj["pooled_psd_gap_points"] = g;
-      mj["pooled_broken"] = nb;
-      pooled_gap_max = std::max(pooled_gap_max, g);
+      const study::PooledPsdGap pooled = study::pooled_psd_gap(res);
+      mj["pooled_psd_gap_points"] = pooled.gap_points;
+      mj["pooled_broken"] = pooled.broken;
+      pooled_gap_max = std::max(pooled_gap_max, pooled.gap_points);
     }
     j["materials"].push_back(mj);
     write_file_atomic(out.file(safe_file_name(res.material) + ".csv"), table_csv(res));

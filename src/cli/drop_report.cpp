@@ -1,10 +1,9 @@
 #include "cli/drop_report.hpp"
 
-#include "fragmenter/fragmenter.hpp"
-
 #include <cmath>
 #include <iomanip>
 #include <sstream>
+#include <variant>
 
 #include "core/output_dir.hpp"
 #include "core/size_distribution.hpp"
@@ -13,88 +12,11 @@
 namespace breaksim::cli {
 
 nlohmann::ordered_json settings_json(const sim::SimSettings& s) {
-  return {{"max_time_step_s", s.max_time_step},
-          {"min_time_step_s", s.min_time_step},
-          {"max_motion_fraction", s.max_motion_fraction},
-          {"step_bound", s.step_bound == sim::StepBound::Approach ? "approach" : "own_size"},
-          {"skip_separated_pairs", s.skip_separated_pairs},
-          {"solver_iterations", s.solver_iterations},
-          {"solver_tolerance_m_per_s", s.solver_tolerance},
-          {"restitution", s.restitution},
-          {"friction", s.friction},
-          {"margin_fraction", s.margin_fraction},
-          {"restitution_velocity_threshold_m_per_s", s.restitution_velocity_threshold},
-          {"max_hull_vertices", s.max_hull_vertices},
-          {"rest_linear_speed_m_per_s", s.rest_linear_speed},
-          {"rest_angular_speed_rad_per_s", s.rest_angular_speed},
-          {"rest_time_s", s.rest_time},
-          {"min_specific_energy_J_per_kg", s.min_specific_energy},
-          {"contact_energy", s.contact_energy == sim::ContactEnergy::EffectiveMass ? "effective_mass" : "centroid"},
-          {"d_min_m", s.d_min},
-          {"e50b", s.e50b_reading == model::E50bReading::Exact ? "exact" : "literal"},
-          {"progeny", s.progeny_model == model::ProgenyModel::IncompleteBeta ? "beta" : "gaudin"},
-          {"inherit_damage", s.inherit_damage},
-          {"spawn_velocity", s.spawn_velocity == sim::SpawnVelocity::PostLoading ? "post_loading" : "pre_impact"},
-          {"impact_refinement", s.impact_refinement},
-          {"rebreak", s.rebreak},
-          {"anvil_youngs_modulus_Pa", s.anvil_youngs_modulus},
-          {"anvil_poisson_ratio", s.anvil_poisson_ratio},
-          {"gravity_m_per_s2", s.gravity}};
-}
-
-ProgenyPsd progeny_psd(const scene::DropScene& sc, const sim::DropResult& r) {
-  ProgenyPsd out;
-  const double L = sc.spec.size;
-  out.sieves = fragmenter::fine_sieves(L, sc.spec.settings.d_min);  // 2^(1/8) grid with the model's anchors
-  out.model_passing.assign(out.sieves.size(), 0.0);
-  std::vector<double> sizes, masses, rsizes, rmasses;
-  double mass = 0;
-  for (const sim::DropParticle& p : r.particles) {
-    if (!p.broken) continue;
-    ++out.broken;
-    const SizeDistribution d = model::progeny_distribution(sc.spec.material, L, p.t10_target, sc.spec.settings.progeny_model);
-    for (size_t k = 0; k < out.sieves.size(); ++k) out.model_passing[k] += p.mass * d.passing(out.sieves[k]);
-    mass += p.mass;
-    sizes.insert(sizes.end(), p.progeny_sizes.begin(), p.progeny_sizes.end());
-    masses.insert(masses.end(), p.progeny_masses.begin(), p.progeny_masses.end());
-    rsizes.insert(rsizes.end(), p.progeny_sizes.begin(), p.progeny_sizes.end());
-    rmasses.insert(rmasses.end(), p.progeny_masses.begin(), p.progeny_masses.end());
-    sizes.insert(sizes.end(), p.fines_sizes.begin(), p.fines_sizes.end());
-    masses.insert(masses.end(), p.fines_masses.begin(), p.fines_masses.end());
+  nlohmann::ordered_json j;
+  for (const sim::SettingField& f : sim::setting_fields()) {
+    std::visit([&](const auto& v) { j[f.json_key] = v; }, sim::setting_value(s, f));
   }
-  if (out.broken == 0) {
-    out.passing.assign(out.sieves.size(), 0.0);
-    out.resolved.assign(out.sieves.size(), 0.0);
-    return out;
-  }
-  for (double& v : out.model_passing) v /= mass;
-  out.passing = passing_of(out.sieves, sizes, masses);
-  out.resolved = passing_of(out.sieves, rsizes, rmasses);
-  out.t10 = passing_of({L / 10}, sizes, masses)[0];
-  out.t10_resolved = passing_of({L / 10}, rsizes, rmasses)[0];
-  // Standard error of the mass-weighted mean over particles: sqrt(sum m_i^2 (p_i - p)^2) / sum m_i.
-  out.standard_error.assign(out.sieves.size(), 0.0);
-  if (out.broken > 1) {
-    std::vector<double> ss(out.sieves.size(), 0.0);
-    double msum = 0;
-    for (const sim::DropParticle& p : r.particles) {
-      if (!p.broken) continue;
-      std::vector<double> sz = p.progeny_sizes, ms = p.progeny_masses;
-      sz.insert(sz.end(), p.fines_sizes.begin(), p.fines_sizes.end());
-      ms.insert(ms.end(), p.fines_masses.begin(), p.fines_masses.end());
-      const std::vector<double> pi = passing_of(out.sieves, sz, ms);
-      for (size_t k = 0; k < out.sieves.size(); ++k) ss[k] += p.mass * p.mass * (pi[k] - out.passing[k]) * (pi[k] - out.passing[k]);
-      msum += p.mass;
-    }
-    const double n = out.broken;
-    for (size_t k = 0; k < ss.size(); ++k) out.standard_error[k] = std::sqrt(ss[k] * n / (n - 1)) / msum;
-  }
-  for (size_t k = 0; k < out.sieves.size(); ++k) {
-    const double gap = std::abs(out.passing[k] - out.model_passing[k]);
-    out.max_error_points = std::max(out.max_error_points, gap);
-    if (gap > std::max(2.0, 1.96 * out.standard_error[k])) out.consistent = false;
-  }
-  return out;
+  return j;
 }
 
 void write_drop_outputs(const std::filesystem::path& dir, const scene::DropScene& sc, const sim::DropResult& r) {
@@ -131,7 +53,7 @@ void write_drop_outputs(const std::filesystem::path& dir, const scene::DropScene
                      {"end_time_s", p.end_time},
                      {"steps", p.steps}});
   }
-  const ProgenyPsd psd = progeny_psd(sc, r);
+  const study::ProgenyPsd psd = study::progeny_psd(sc, r);
   std::ostringstream hash;
   hash << std::hex << std::setw(16) << std::setfill('0') << r.state_hash;
   j["totals"] = {{"particles", r.particles.size()},

@@ -16,35 +16,17 @@
 #include <mutex>
 
 #include "core/error.hpp"
+#include "fragmenter/internal/region.hpp"
 
 namespace breaksim::fragmenter {
+using namespace detail;  // the regions, seed checks and quantiles (internal/region.hpp)
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-/// Seeds closer than this (unit-size coordinates) are near-duplicates (Voro++ tolerance ~1e-11).
-constexpr double kMinSeedDistance = 1e-6;
-/// Seeds must lie at least this far inside every face plane (unit-size coordinates).
-constexpr double kSeedInset = 1e-9;
-/// Hard bound of the cell count accepted by any entry point, whatever the settings.
-constexpr int kMaxCellsHard = 200000;
-
 using Rng = std::mt19937_64;  // the standard fixes its sequence: same seed, same numbers everywhere
 
 // Uniform in (0, 1) from 53 random bits.
 double uniform01(Rng& rng) { return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53; }
-
-struct Plane {
-  Vec3 n;     // outward unit normal
-  double d;   // n . x <= d inside
-};
-
-// A convex region of the unit-size parent (the parent itself, or one power cell of it that is
-// cut further): its face planes and bounding box, unit coordinates.
-struct Region {
-  std::vector<Plane> planes;
-  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
-  double volume = 0.0;
-};
 
 // The parent normalised to unit sieve size about its centroid: unit = (real - centre) / scale.
 struct UnitParent {
@@ -54,20 +36,6 @@ struct UnitParent {
   double volume = 0.0;
   Region region;  // the whole parent as a region: its face planes and box
 };
-
-// The distinct face planes of a polyhedron (CCW from outside); degenerate faces carry none.
-std::vector<Plane> face_planes(const ConvexPolyhedron& p) {
-  std::vector<Plane> planes;
-  for (size_t f = 0; f < p.faces.size(); ++f) {
-    Plane pl;
-    face_plane(p, f, pl.n, pl.d);
-    if (!pl.n.allFinite()) continue;
-    bool dup = false;
-    for (const Plane& q : planes) dup = dup || (q.n.dot(pl.n) > 1 - 1e-12 && std::abs(q.d - pl.d) < 1e-12);
-    if (!dup) planes.push_back(pl);
-  }
-  return planes;
-}
 
 // The vertices and face loops of a Voro++ cell whose seed is at (x, y, z).
 void polyhedron_of(voro::voronoicell_base& c, double x, double y, double z, std::vector<double>& verts,
@@ -110,34 +78,6 @@ UnitParent normalise(const ConvexPolyhedron& p) {
   return u;
 }
 
-// Every check that keeps Voro++ away from exit(): finite seeds strictly inside the parent, no
-// near-duplicates, a bounded count.
-void check_seeds(const Region& u, const std::vector<Vec3>& s) {
-  if (s.empty()) throw InputError("fragmenter: no seeds");
-  if (s.size() > static_cast<size_t>(kMaxCellsHard)) {
-    throw InputError("fragmenter: " + std::to_string(s.size()) + " seeds exceed the bound of " +
-                     std::to_string(kMaxCellsHard));
-  }
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (!s[i].allFinite()) throw InputError("fragmenter: seed " + std::to_string(i) + " is not finite");
-    for (const Plane& pl : u.planes) {
-      if (!(pl.n.dot(s[i]) - pl.d < -kSeedInset)) {
-        throw InputError("fragmenter: seed " + std::to_string(i) + " is not strictly inside the parent");
-      }
-    }
-  }
-  std::vector<int> order(s.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return s[a].x() < s[b].x(); });
-  for (size_t a = 0; a < order.size(); ++a) {
-    for (size_t b = a + 1; b < order.size() && s[order[b]].x() - s[order[a]].x() < kMinSeedDistance; ++b) {
-      if ((s[order[a]] - s[order[b]]).norm() < kMinSeedDistance) {
-        throw InputError("fragmenter: seeds " + std::to_string(order[a]) + " and " + std::to_string(order[b]) +
-                         " are closer than 1e-6 of the parent size");
-      }
-    }
-  }
-}
 
 struct CellData {
   double volume = 0.0;      // Voro++ volume, unit coordinates; 0 = empty cell
@@ -259,12 +199,6 @@ Vec3 sample_inside(const Region& u, Rng& rng, double inset, const Vec3& fallback
   return fallback;
 }
 
-bool inside(const Region& u, const Vec3& x, double inset) {
-  for (const Plane& pl : u.planes) {
-    if (!(pl.n.dot(x) <= pl.d - inset)) return false;
-  }
-  return true;
-}
 
 // Surface point of the parent along `dir` from the centroid (unit coordinates).
 Vec3 surface_point(const UnitParent& u, const Vec3& dir) {
@@ -498,21 +432,6 @@ Tessellation fit_weights(Tessellator& tess, Layout& L, const FitOptions& o, int&
   return t;
 }
 
-// The region of one power cell (unit coordinates): oriented CCW from outside, its face planes
-// (degenerate faces carry none) and its bounding box.
-Region region_of_cell(ConvexPolyhedron poly, Vec3& centroid) {
-  MassProperties mp = mass_properties(poly);
-  if (mp.volume < 0) {
-    for (auto& f : poly.faces) std::reverse(f.begin(), f.end());
-    mp = mass_properties(poly);
-  }
-  Region r;
-  r.volume = mp.volume;
-  centroid = mp.centroid;
-  r.planes = face_planes(poly);
-  bounds(poly, r.lo, r.hi);
-  return r;
-}
 
 
 
@@ -691,35 +610,6 @@ Cap cut_piece(const CapCutter& cc, double V, double want, int angle_steps) {
   cap.rest = region_of_cell(cap.rest_poly, cap.rest_centroid);
   return cap;
 }
-// The target's quantiles tabulated once (1024 sizes, log-spaced from d_min / 2 to L; linear in
-// log size between them): the plan asks for thousands of them, and each inversion of the
-// monotone cubic costs a root search. x(p): unit size at retained mass fraction p (from the top).
-class Quantiles {
-public:
-  Quantiles(const SizeDistribution& target, double L, double d_min) : lx_(kN), ret_(kN) {
-    const double a = std::log(0.5 * d_min / L);
-    for (int i = 0; i < kN; ++i) {
-      lx_[i] = a * (1.0 - static_cast<double>(i) / (kN - 1));
-      ret_[i] = 1.0 - target.passing(std::exp(lx_[i]) * L) / 100.0;
-    }
-    ret_[kN - 1] = 0.0;
-  }
-  double x(double p) const {
-    if (p <= 0) return 1.0;
-    if (p >= ret_[0]) return std::exp(lx_[0]);
-    int lo = 0, hi = kN - 1;  // ret_ is non-increasing: the last lo with ret_[lo] >= p
-    while (hi - lo > 1) {
-      const int mid = (lo + hi) / 2;
-      (ret_[mid] >= p ? lo : hi) = mid;
-    }
-    const double f = ret_[lo] > ret_[hi] ? (ret_[lo] - p) / (ret_[lo] - ret_[hi]) : 0.0;
-    return std::exp(lx_[lo] + f * (lx_[hi] - lx_[lo]));
-  }
-
-private:
-  static constexpr int kN = 1024;
-  std::vector<double> lx_, ret_;
-};
 
 // Length of the piece starting at retained fraction q whose volume is that of a cell of the
 // size at `at` (0..1) of its own extent: D V0 = k s^3, s = x(q + at D), at most `room`.

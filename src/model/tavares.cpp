@@ -73,6 +73,17 @@ ImpactOutcome apply_impact(double gamma, double threshold, double Ek) {
   return out;
 }
 
+int impacts_to_failure(double gamma, double E0, double Ek, int max_impacts) {
+  int n = 0;
+  for (double En = E0; n < max_impacts;) {
+    ++n;
+    const ImpactOutcome r = apply_impact(gamma, En, Ek);
+    if (r.broke) return n;
+    En = r.threshold;
+  }
+  return max_impacts + 1;
+}
+
 double e50b(const Material& m, double L, double Ek, E50bReading reading) {
   assert(Ek > 0);
   const double P = breakage_probability(m, L, Ek);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <random>
 
+#include "core/enum_names.hpp"
 #include "core/size_distribution.hpp"
 #include "model/material.hpp"
 
@@ -22,6 +23,12 @@ enum class ProgenyModel {
   IncompleteBeta,   ///< t_n from eq. 9 joined by PCHIP in log-log, power-law tail (default)
   GaudinSchuhmann,  ///< eq. 8 with exponent m = log10(100 / t10)
 };
+
+/// Names in scene files, options and outputs.
+inline constexpr std::array<EnumName<E50bReading>, 2> kE50bReadingNames{
+    {{E50bReading::Exact, "exact"}, {E50bReading::LiteralEq7, "literal"}}};
+inline constexpr std::array<EnumName<ProgenyModel>, 2> kProgenyModelNames{
+    {{ProgenyModel::IncompleteBeta, "beta"}, {ProgenyModel::GaudinSchuhmann, "gaudin"}}};
 
 /// Random generator used for every sampled quantity. std::mt19937_64's sequence is fixed by the
 /// C++ standard, so a seed gives the same numbers on every platform.
@@ -55,6 +62,10 @@ struct ImpactOutcome {
 /// Applies one event of specific energy Ek (J/kg) to a particle whose current fracture energy is
 /// `threshold` (J/kg): breakage if Ek > threshold, otherwise damage (eqs. 4-5).
 ImpactOutcome apply_impact(double gamma, double threshold, double Ek);
+/// Number of equal events of specific energy Ek (J/kg) that break a particle of initial fracture
+/// energy E0 (J/kg): eqs. 4-5 applied until an event exceeds the threshold. Returns
+/// max_impacts + 1 if it has not broken after max_impacts events.
+int impacts_to_failure(double gamma, double E0, double Ek, int max_impacts);
 
 /// E50b (eq. 7): median fracture energy (J/kg) of the particles that break at Ek (J/kg), Ek > 0.
 double e50b(const Material& m, double L, double Ek, E50bReading reading = E50bReading::Exact);

@@ -4,12 +4,13 @@
 #include <filesystem>
 #include <iomanip>
 #include <sstream>
+#include <variant>
 
 #include "core/error.hpp"
 #include "model/tavares.hpp"
 #include "scene/materials.hpp"
 #include "scene/mesh.hpp"
-#include "scene/toml_reader.hpp"
+#include "scene/internal/toml_reader.hpp"
 
 namespace breaksim::scene {
 
@@ -73,119 +74,47 @@ DropScene default_drop_scene() {
 }
 
 sim::ContactEnergy parse_contact_energy(const std::string& v, const std::string& where) {
-  if (v == "effective_mass") return sim::ContactEnergy::EffectiveMass;
-  if (v == "centroid") return sim::ContactEnergy::CentroidApproach;
-  throw InputError(where + ": expected \"effective_mass\" or \"centroid\"");
+  if (auto e = enum_from_name(sim::kContactEnergyNames, v)) return *e;
+  throw InputError(where + ": expected " + enum_choices(sim::kContactEnergyNames));
 }
 
 sim::StepBound parse_step_bound(const std::string& v, const std::string& where) {
-  if (v == "approach") return sim::StepBound::Approach;
-  if (v == "own_size") return sim::StepBound::OwnSize;
-  throw InputError(where + ": expected \"approach\" or \"own_size\"");
+  if (auto e = enum_from_name(sim::kStepBoundNames, v)) return *e;
+  throw InputError(where + ": expected " + enum_choices(sim::kStepBoundNames));
 }
 
 namespace {
 
+// Every field of sim::setting_fields() read from [settings]; ranges are checked afterwards by
+// validate_settings (integers here already, so that they fit).
 void read_settings(TomlReader& r, sim::SimSettings& s) {
-  auto q = [&](const char* key, Dimension d, double& field) {
-    if (auto v = r.quantity_opt(key, d)) field = *v;
-  };
-  auto n = [&](const char* key, double& field) {
-    if (auto v = r.number_opt(key)) field = *v;
-  };
-  auto i = [&](const char* key, int& field, long long lo, long long hi) {
-    if (auto v = r.integer_opt(key)) {
-      if (*v < lo || *v > hi) {
-        throw InputError(r.at(key) + ": must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  for (const sim::SettingField& f : sim::setting_fields()) {
+    if (!f.in_settings_table) continue;
+    const std::string key = f.name;
+    if (const auto* m = std::get_if<double sim::SimSettings::*>(&f.member)) {
+      const std::optional<double> v =
+          f.dimension == Dimension::Dimensionless ? r.number_opt(key) : r.quantity_opt(key, f.dimension);
+      if (v) s.**m = *v;
+    } else if (const auto* im = std::get_if<int sim::SimSettings::*>(&f.member)) {
+      if (auto v = r.integer_opt(key)) {
+        const long long lo = f.zero_allowed ? 0 : static_cast<long long>(f.lo), hi = static_cast<long long>(f.hi);
+        if (*v < lo || *v > hi) {
+          throw InputError(r.at(key) + ": must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        }
+        s.**im = static_cast<int>(*v);
       }
-      field = static_cast<int>(*v);
+    } else if (const auto* bm = std::get_if<bool sim::SimSettings::*>(&f.member)) {
+      if (auto v = r.boolean_opt(key)) s.**bm = *v;
+    } else if (const auto* c = std::get_if<sim::SettingChoice>(&f.member)) {
+      if (auto v = r.string_opt(key)) {
+        if (!c->set(s, *v)) throw InputError(r.at(key) + ": expected " + c->choices());
+      }
     }
-  };
-  q("max_time_step", Dimension::Time, s.max_time_step);
-  q("min_time_step", Dimension::Time, s.min_time_step);
-  n("max_motion_fraction", s.max_motion_fraction);
-  i("solver_iterations", s.solver_iterations, 1, 10000);
-  q("solver_tolerance", Dimension::Velocity, s.solver_tolerance);
-  n("restitution", s.restitution);
-  n("friction", s.friction);
-  n("margin_fraction", s.margin_fraction);
-  q("restitution_velocity_threshold", Dimension::Velocity, s.restitution_velocity_threshold);
-  i("max_hull_vertices", s.max_hull_vertices, 0, 100000);
-  q("rest_linear_speed", Dimension::Velocity, s.rest_linear_speed);
-  n("rest_angular_speed", s.rest_angular_speed);
-  q("rest_time", Dimension::Time, s.rest_time);
-  q("min_specific_energy", Dimension::SpecificEnergy, s.min_specific_energy);
-  if (auto v = r.string_opt("e50b")) {
-    if (*v == "exact") s.e50b_reading = model::E50bReading::Exact;
-    else if (*v == "literal") s.e50b_reading = model::E50bReading::LiteralEq7;
-    else throw InputError(r.at("e50b") + ": expected \"exact\" or \"literal\"");
   }
-  if (auto v = r.string_opt("progeny")) {
-    if (*v == "beta") s.progeny_model = model::ProgenyModel::IncompleteBeta;
-    else if (*v == "gaudin") s.progeny_model = model::ProgenyModel::GaudinSchuhmann;
-    else throw InputError(r.at("progeny") + ": expected \"beta\" or \"gaudin\"");
-  }
-  if (auto v = r.boolean_opt("inherit_damage")) s.inherit_damage = *v;
-  if (auto v = r.boolean_opt("skip_separated_pairs")) s.skip_separated_pairs = *v;
-  if (auto v = r.string_opt("step_bound")) s.step_bound = parse_step_bound(*v, r.at("step_bound"));
-  if (auto v = r.string_opt("contact_energy")) s.contact_energy = parse_contact_energy(*v, r.at("contact_energy"));
-  if (auto v = r.string_opt("spawn_velocity")) {
-    if (*v == "post_loading") s.spawn_velocity = sim::SpawnVelocity::PostLoading;
-    else if (*v == "pre_impact") s.spawn_velocity = sim::SpawnVelocity::PreImpact;
-    else throw InputError(r.at("spawn_velocity") + ": expected \"post_loading\" or \"pre_impact\"");
-  }
-  n("impact_refinement", s.impact_refinement);
-  if (auto v = r.boolean_opt("rebreak")) s.rebreak = *v;
-  q("anvil_youngs_modulus", Dimension::Pressure, s.anvil_youngs_modulus);
-  n("anvil_poisson_ratio", s.anvil_poisson_ratio);
-  q("gravity", Dimension::Acceleration, s.gravity);
   r.reject_unknown();
 }
 
 }  // namespace
-
-void validate_settings(const sim::SimSettings& s, const std::string& where) {
-  auto bad = [&](const std::string& key, const std::string& what) { throw InputError(where + ": settings." + key + ": " + what); };
-  auto finite = [&](const std::string& key, double v) {
-    if (!std::isfinite(v)) bad(key, "must be finite");
-  };
-  for (const auto& [k, v] : std::initializer_list<std::pair<const char*, double>>{
-           {"max_time_step", s.max_time_step}, {"min_time_step", s.min_time_step},
-           {"max_motion_fraction", s.max_motion_fraction}, {"solver_tolerance", s.solver_tolerance},
-           {"restitution", s.restitution}, {"friction", s.friction}, {"margin_fraction", s.margin_fraction},
-           {"restitution_velocity_threshold", s.restitution_velocity_threshold},
-           {"rest_linear_speed", s.rest_linear_speed}, {"rest_angular_speed", s.rest_angular_speed},
-           {"rest_time", s.rest_time}, {"min_specific_energy", s.min_specific_energy}, {"d_min", s.d_min},
-           {"impact_refinement", s.impact_refinement}, {"anvil_youngs_modulus", s.anvil_youngs_modulus},
-           {"anvil_poisson_ratio", s.anvil_poisson_ratio}, {"gravity", s.gravity}}) {
-    finite(k, v);
-  }
-  if (!(s.max_time_step > 0) || s.max_time_step > 1e-3) bad("max_time_step", "must be in (0, 1 ms]");
-  if (!(s.min_time_step >= 1e-13) || s.min_time_step > s.max_time_step) {
-    bad("min_time_step", "must be in [1e-13 s, max_time_step]: a smaller step never ends a run");
-  }
-  if (!(s.max_motion_fraction > 0) || s.max_motion_fraction > 0.5) bad("max_motion_fraction", "must be in (0, 0.5]");
-  if (s.solver_iterations < 1 || s.solver_iterations > 10000) bad("solver_iterations", "must be in [1, 10000]");
-  if (!(s.solver_tolerance >= 0) || s.solver_tolerance > 1.0) bad("solver_tolerance", "must be in [0, 1] m/s");
-  if (!(s.restitution >= 0 && s.restitution <= 1)) bad("restitution", "must be in [0, 1]");
-  if (!(s.friction >= 0) || s.friction > 10) bad("friction", "must be in [0, 10]");
-  if (!(s.margin_fraction > 0 && s.margin_fraction < 0.1)) bad("margin_fraction", "must be in (0, 0.1)");
-  if (!(s.restitution_velocity_threshold >= 0) || s.restitution_velocity_threshold > 10) {
-    bad("restitution_velocity_threshold", "must be in [0, 10] m/s");
-  }
-  if (s.max_hull_vertices != 0 && (s.max_hull_vertices < 8 || s.max_hull_vertices > 100000)) {
-    bad("max_hull_vertices", "must be 0 (no cap) or in [8, 100000]");
-  }
-  if (!(s.rest_linear_speed >= 0)) bad("rest_linear_speed", "must be >= 0");
-  if (!(s.rest_angular_speed >= 0)) bad("rest_angular_speed", "must be >= 0");
-  if (!(s.rest_time >= 0)) bad("rest_time", "must be >= 0");
-  if (!(s.min_specific_energy >= 0)) bad("min_specific_energy", "must be >= 0");
-  if (!(s.d_min > 0)) bad("d_min", "must be positive");
-  if (!(s.impact_refinement >= 0) || s.impact_refinement > 100) bad("impact_refinement", "must be in [0, 100]");
-  if (!(s.anvil_youngs_modulus >= 0)) bad("anvil_youngs_modulus", "must be >= 0 (0 = rigid)");
-  if (!(s.anvil_poisson_ratio >= -1 && s.anvil_poisson_ratio < 0.5)) bad("anvil_poisson_ratio", "must be in [-1, 0.5)");
-  if (!(s.gravity >= 0) || s.gravity > 1e4) bad("gravity", "must be in [0, 10^4] m/s^2");
-}
 
 void validate_run(const sim::DropSpec& spec, const std::string& where) {
   if (spec.count < 1 || spec.count > 100000) throw InputError(where + ": count must be in [1, 100000]");
@@ -299,7 +228,7 @@ DropScene load_drop_scene(const std::string& path) {
   // The default energy belongs to the default material and size: re-resolve it if they changed.
   if (!c.energy && !c.velocity && !c.height && !c.probability) c.probability = 0.5;
   apply_impact(sc, c, path);
-  validate_settings(sc.spec.settings, path);
+  sim::validate_settings(sc.spec.settings, path);
   validate_run(sc.spec, path);
   if (sc.spec.settings.d_min >= sc.spec.size) throw InputError(path + ": d_min must be smaller than size");
   return sc;

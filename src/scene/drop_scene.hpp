@@ -42,9 +42,6 @@ struct ImpactChoice {
 };
 void apply_impact(DropScene& scene, const ImpactChoice& choice, const std::string& where);
 
-/// Checks every simulation setting's range; throws InputError naming "settings.<key>".
-void validate_settings(const sim::SimSettings& s, const std::string& where);
-
 /// Checks the run's own fields (count, seed, time limit, after, size); throws InputError.
 void validate_run(const sim::DropSpec& spec, const std::string& where);
 

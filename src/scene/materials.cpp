@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "scene/toml_reader.hpp"
+#include "scene/internal/toml_reader.hpp"
 
 namespace breaksim::scene {
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "scene/toml_reader.hpp"
+#include "scene/internal/toml_reader.hpp"
 
 #include <cmath>
 #include <fstream>

@@ -33,11 +33,25 @@ double thread_cpu_seconds() {
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
+
+// Rethrows a lane's exception on the calling thread with its type, the message prefixed with the
+// lane: bad input stays bad input (exit 2), an environment failure stays one (exit 3), anything
+// else is rethrown as it was (bad_alloc, internal errors).
+[[noreturn]] void rethrow_from_lane(const std::exception_ptr& e, int lane) {
+  const std::string where = "drop " + std::to_string(lane) + ": ";
+  try {
+    std::rethrow_exception(e);
+  } catch (const InputError& x) {
+    throw InputError(where + x.what());
+  } catch (const EnvironmentError& x) {
+    throw EnvironmentError(where + x.what());
+  }
+}
 }  // namespace
 
-DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<ContactEvent>* events_out,
-                           std::vector<LaneSnapshot>* snapshots, LaneTiming* timing, double* energy_created,
-                           double* max_mass_error) {
+LaneResult run_drop_lane(const DropSpec& spec, int lane_index) {
+  LaneResult res;
+  std::vector<LaneSnapshot>* snapshots = spec.snapshot_interval > 0 ? &res.snapshots : nullptr;
   const std::uint64_t lane_seed = splitmix64(splitmix64(spec.seed) ^ static_cast<std::uint64_t>(lane_index));
   model::Rng rng(lane_seed);
   ConvexPolyhedron shape = scaled_to_sieve_size(spec.shape, spec.size);
@@ -53,7 +67,7 @@ DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<Con
   const double g = spec.settings.gravity;
   const double v0 = std::sqrt(std::max(0.0, spec.impact_velocity * spec.impact_velocity - 2 * g * gap));
 
-  Lane lane(spec.material, spec.settings, lane_seed, true, std::max(0.02, 10 * spec.size));
+  Lane lane(spec.material, spec.settings, lane_seed, AnvilDefinition::box(std::max(0.02, 10 * spec.size)));
   InitialBody ib;
   ib.shape = shape;
   ib.velocity = Vec3(0, 0, -v0);
@@ -62,7 +76,7 @@ DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<Con
   // Validation ends at the first breakage: its progeny is collected as spawned, not built.
   lane.set_collect_progeny(spec.stop_after_first_impact);
 
-  DropParticle out;
+  DropParticle& out = res.particle;
   out.lane = lane_index;
   out.mass = lane.initial_mass();
   out.fracture_energy = lane.bodies().front().initial_fracture_energy;
@@ -129,20 +143,25 @@ DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<Con
     out.t10 = passing_of({sieve}, sizes, masses)[0];
   }
   out.state_hash = lane.state_hash();
-  if (events_out) *events_out = lane.events();
-  if (timing) *timing = lane.timing();
-  if (energy_created) *energy_created = lane.energy_created() + lane.replacement_energy_created();
-  if (max_mass_error) *max_mass_error = lane.max_mass_error();
-  return out;
+  res.events = lane.events();
+  res.timing = lane.timing();
+  res.kinetic_energy_created = lane.energy_created() + lane.replacement_energy_created();
+  res.max_mass_error = lane.max_mass_error();
+  return res;
+}
+
+void validate_drop_spec(const DropSpec& spec) {
+  if (spec.count <= 0) throw InputError("count: must be at least 1");
+  if (!(spec.impact_velocity > 0)) throw InputError("impact velocity: must be positive");
+  if (!(spec.size > 0)) throw InputError("size: must be positive");
+  validate_settings(spec.settings, "drop");
 }
 
 std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int threads,
                                   const std::function<void(int, int)>& progress) {
   int total = 0;
   for (const DropSpec& spec : specs) {
-    if (spec.count <= 0) throw InputError("count: must be at least 1");
-    if (!(spec.impact_velocity > 0)) throw InputError("impact velocity: must be positive");
-    if (!(spec.size > 0)) throw InputError("size: must be positive");
+    validate_drop_spec(spec);
     total += spec.count;
   }
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -172,7 +191,7 @@ std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int thread
   std::mutex mutex;  // guards done, error and the condition variable
   std::condition_variable cv;
   int done = 0;
-  std::string error;
+  int error_lane = -1;
   std::exception_ptr first_error;  // rethrown with its type (InputError: exit 2, bad_alloc, ...)
   auto worker = [&] {
     for (size_t j = next++; j < jobs.size(); j = next++) {
@@ -183,16 +202,20 @@ std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int thread
       try {
         x.t_start = std::chrono::duration<double>(SteadyClock::now() - t0).count();
         const double cpu0 = thread_cpu_seconds();
-        results[k].particles[li] =
-            run_drop_lane(spec, i, &results[k].events[li], spec.snapshot_interval > 0 ? &results[k].snapshots[li] : nullptr,
-                          &x.timing, &x.created, &x.mass_err);
+        LaneResult lr = run_drop_lane(spec, i);
+        results[k].particles[li] = std::move(lr.particle);
+        results[k].events[li] = std::move(lr.events);
+        if (spec.snapshot_interval > 0) results[k].snapshots[li] = std::move(lr.snapshots);
+        x.timing = lr.timing;
+        x.created = lr.kinetic_energy_created;
+        x.mass_err = lr.max_mass_error;
         x.t_end = std::chrono::duration<double>(SteadyClock::now() - t0).count();
         x.cpu = thread_cpu_seconds() - cpu0;
-      } catch (const std::exception& e) {
+      } catch (...) {  // kept with its type: rethrown on the calling thread
         std::lock_guard<std::mutex> lock(mutex);
-        if (error.empty()) {
-          error = "drop " + std::to_string(i) + ": " + e.what();
+        if (!first_error) {
           first_error = std::current_exception();
+          error_lane = i;
         }
       }
       {
@@ -222,17 +245,7 @@ std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int thread
   }
   for (auto& th : pool) th.join();
   if (progress) progress(total, total);
-  if (first_error) {
-    try {
-      std::rethrow_exception(first_error);
-    } catch (const InputError&) {
-      throw InputError(error);
-    } catch (const std::bad_alloc&) {
-      throw;
-    } catch (...) {
-      throw std::runtime_error(error);
-    }
-  }
+  if (first_error) rethrow_from_lane(first_error, error_lane);
 
   for (size_t k = 0; k < specs.size(); ++k) {
     const DropSpec& spec = specs[k];

@@ -104,10 +104,24 @@ DropResult run_drop(const DropSpec& spec, int threads = 0,
 std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int threads = 0,
                                   const std::function<void(int, int)>& progress = {});
 
-/// Runs one lane (exposed for tests).
-DropParticle run_drop_lane(const DropSpec& spec, int lane, std::vector<ContactEvent>* events = nullptr,
-                           std::vector<LaneSnapshot>* snapshots = nullptr, LaneTiming* timing = nullptr,
-                           double* kinetic_energy_created = nullptr, double* max_mass_error = nullptr);
+/// Everything one lane of a drop test produces.
+struct LaneResult {
+  DropParticle particle;
+  std::vector<ContactEvent> events;
+  std::vector<LaneSnapshot> snapshots;  ///< empty unless spec.snapshot_interval > 0
+  LaneTiming timing;
+  /// Energy created by integration and replacement (unit: J).
+  double kinetic_energy_created = 0.0;
+  /// Largest |bodies + fines - initial| / initial after any step (dimensionless).
+  double max_mass_error = 0.0;
+};
+
+/// Runs lane `lane` of `spec` (exposed for tests and for other schedulers of the lanes).
+LaneResult run_drop_lane(const DropSpec& spec, int lane);
+
+/// Checks a drop test before its lanes run (count, impact velocity, size, settings); throws
+/// InputError naming the problem.
+void validate_drop_spec(const DropSpec& spec);
 
 /// Uniformly random rotation from three uniform variates in [0, 1) (Shoemake).
 Mat3 random_rotation(double u1, double u2, double u3);

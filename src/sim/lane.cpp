@@ -19,7 +19,7 @@
 #include "fragmenter/fragmenter.hpp"
 #include "model/tavares.hpp"
 #include "sim/convex_hull.hpp"
-#include "sim/units.hpp"
+#include "sim/internal/units.hpp"
 
 namespace breaksim::sim {
 namespace {
@@ -859,9 +859,21 @@ struct Lane::Impl {
   }
 };
 
-Lane::Lane(const model::Material& material, const SimSettings& settings, std::uint64_t seed, bool with_anvil,
-           double anvil_half_size, double anvil_mass)
-    : impl_(std::make_unique<Impl>(material, settings, seed, with_anvil, anvil_half_size, anvil_mass)) {}
+namespace {
+// Settings and anvil checked before any Bullet object exists (a Poisson ratio of 1 would divide
+// by zero in the contact stiffness, a NaN step never ends).
+const SimSettings& checked(const SimSettings& settings, const AnvilDefinition& anvil) {
+  validate_settings(settings, "lane");
+  if (anvil.present && !(anvil.half_size > 0 && std::isfinite(anvil.half_size))) {
+    throw InputError("lane: anvil half size must be positive");
+  }
+  if (!(anvil.mass >= 0 && std::isfinite(anvil.mass))) throw InputError("lane: anvil mass must be >= 0 (0 = fixed)");
+  return settings;
+}
+}  // namespace
+
+Lane::Lane(const model::Material& material, const SimSettings& settings, std::uint64_t seed, const AnvilDefinition& anvil)
+    : impl_(std::make_unique<Impl>(material, checked(settings, anvil), seed, anvil.present, anvil.half_size, anvil.mass)) {}
 Lane::~Lane() = default;
 
 int Lane::add(const InitialBody& ib) {

@@ -75,12 +75,34 @@ struct LaneTiming {
   std::uint64_t pairs_probed = 0;
 };
 
+/// The anvil of a lane: a box whose top face is the plane z = 0.
+struct AnvilDefinition {
+  bool present = true;      ///< false: a lane without anvil (free flight, body-body contacts)
+  double half_size = 0.05;  ///< half the side of its top face (unit: m), > 0
+  double mass = 0.0;        ///< 0 = fixed; > 0 = free to move (unit: kg)
+  /// No anvil.
+  static AnvilDefinition none() {
+    AnvilDefinition a;
+    a.present = false;
+    return a;
+  }
+  /// An anvil of this half size (unit: m) and mass (unit: kg; 0 = fixed).
+  static AnvilDefinition box(double half_size_m, double mass_kg = 0.0) {
+    AnvilDefinition a;
+    a.half_size = half_size_m;
+    a.mass = mass_kg;
+    return a;
+  }
+};
+
 /// One Bullet world. Not thread-safe; one lane per thread.
 class Lane {
 public:
-  /// `seed` drives every random choice in the lane (fracture energies, fragment seeds).
-  Lane(const model::Material& material, const SimSettings& settings, std::uint64_t seed, bool with_anvil = true,
-       double anvil_half_size = 0.05, double anvil_mass = 0.0);
+  /// `seed` drives every random choice in the lane (fracture energies, fragment seeds). Throws
+  /// InputError naming the setting if `settings` is out of range (sim::validate_settings) or the
+  /// anvil definition is invalid.
+  Lane(const model::Material& material, const SimSettings& settings, std::uint64_t seed,
+       const AnvilDefinition& anvil = {});
   ~Lane();
   Lane(const Lane&) = delete;
   Lane& operator=(const Lane&) = delete;

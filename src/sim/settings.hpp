@@ -1,7 +1,15 @@
 #pragma once
-/// \file Settings of the simulation: every field has its unit (SI) and default.
+/// \file Settings of the simulation: every field has its unit (SI) and default. The field table
+/// (setting_fields()) is the one place that names each field for the TOML reader, the validation
+/// and the JSON output: a new setting is a member here plus a row there.
+#include <array>
 #include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
 
+#include "core/enum_names.hpp"
+#include "core/units.hpp"
 #include "model/tavares.hpp"
 
 namespace breaksim::sim {
@@ -40,6 +48,13 @@ enum class StepBound {
   /// its rim (the rule before issue 10).
   OwnSize,
 };
+
+inline constexpr std::array<EnumName<SpawnVelocity>, 2> kSpawnVelocityNames{
+    {{SpawnVelocity::PostLoading, "post_loading"}, {SpawnVelocity::PreImpact, "pre_impact"}}};
+inline constexpr std::array<EnumName<ContactEnergy>, 2> kContactEnergyNames{
+    {{ContactEnergy::EffectiveMass, "effective_mass"}, {ContactEnergy::CentroidApproach, "centroid"}}};
+inline constexpr std::array<EnumName<StepBound>, 2> kStepBoundNames{
+    {{StepBound::Approach, "approach"}, {StepBound::OwnSize, "own_size"}}};
 
 /// One settings struct for the Bullet world and the breakage layer.
 struct SimSettings {
@@ -112,5 +127,46 @@ struct SimSettings {
   /// Gravity along -z (unit: m/s^2).
   double gravity = 9.81;
 };
+
+/// An enum-valued field: its value by name and back (through the enum's name table).
+struct SettingChoice {
+  const char* (*get)(const SimSettings&);
+  /// Sets the field from `name`; false if no enumerator has that name.
+  bool (*set)(SimSettings&, const std::string& name);
+  std::string (*choices)();  ///< "a" or "b", for messages
+};
+
+/// One field of SimSettings: name, member, unit, range, doc.
+struct SettingField {
+  const char* name;      ///< key under [settings] in a scene file and in messages
+  const char* json_key;  ///< key in the outputs' "settings" (SI unit in the name where dimensional)
+  std::variant<double SimSettings::*, int SimSettings::*, bool SimSettings::*, SettingChoice> member;
+  /// Numbers: read with this unit (a string with a suffix, or a bare number in SI); Dimensionless
+  /// fields are read as bare numbers only.
+  Dimension dimension = Dimension::Dimensionless;
+  const char* unit = "";  ///< SI unit as documented ("" = dimensionless)
+  /// Range of numbers: lo/hi (inclusive unless open); every real must also be finite.
+  double lo = -1e308, hi = 1e308;
+  bool lo_open = false, hi_open = false;
+  bool zero_allowed = false;  ///< 0 is accepted outside [lo, hi] (e.g. "no cap")
+  const char* range = "";     ///< the range as a message gives it ("must be ...")
+  bool in_settings_table = true;  ///< read from [settings] (d_min is a scene key)
+  const char* doc = "";
+};
+
+/// Every field of SimSettings, in output order.
+const std::vector<SettingField>& setting_fields();
+
+/// The field called `name`, or nullptr.
+const SettingField* find_setting(const std::string& name);
+
+/// A field's value for output: a number, an integer, a flag or an enum's name.
+using SettingValue = std::variant<double, int, bool, std::string>;
+SettingValue setting_value(const SimSettings& s, const SettingField& f);
+
+/// Checks every field's range (and min_time_step <= max_time_step); throws InputError
+/// "<where>: settings.<name>: must be ...". Called by sim at its entry (run_drop, Lane) and by
+/// the scene reader, which names the file.
+void validate_settings(const SimSettings& s, const std::string& where);
 
 }  // namespace breaksim::sim

@@ -4,6 +4,7 @@
 #include <array>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <unistd.h>
 #include <cstdio>
 #include <sstream>
@@ -266,16 +267,28 @@ TEST(CliValidate, ReducedValidationHasTheStructureAndIsConsistentWithTheModel) {
   }
   const auto rows = lines(read_text(dir + "/copper_ore.csv"));
   ASSERT_EQ(rows.size(), 5u);
+  // Columns by name, from the header.
+  std::map<std::string, size_t> col;
+  {
+    std::stringstream ss(rows[0]);
+    for (std::string c; std::getline(ss, c, ',');) col[c] = col.size();
+  }
+  for (const char* c : {"fraction_broken", "model_P0_absorbed", "t10", "mass_error_relative", "broken", "steps"}) {
+    ASSERT_TRUE(col.count(c)) << c << " missing from " << rows[0];
+  }
   double last_t10 = 0;
   int broken_rows = 0;
   for (size_t i = 1; i < rows.size(); ++i) {
     std::vector<double> v;
     std::stringstream ss(rows[i]);
     for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
-    const double fraction = v[5], model_abs = v[9], t10 = v[11], mass_error = v[15];
+    ASSERT_EQ(v.size(), col.size()) << rows[i];
+    const double fraction = v[col["fraction_broken"]], model_abs = v[col["model_P0_absorbed"]], t10 = v[col["t10"]],
+                 mass_error = v[col["mass_error_relative"]];
     EXPECT_LT(mass_error, 1e-12);
+    EXPECT_GT(v[col["steps"]], 0) << rows[i];
     EXPECT_LT(std::abs(fraction - model_abs), 0.45) << rows[i];  // loose: 12 particles
-    if (v[4] > 0) {
+    if (v[col["broken"]] > 0) {
       EXPECT_GT(t10, last_t10) << "t10 must grow with energy";
       last_t10 = t10;
       ++broken_rows;

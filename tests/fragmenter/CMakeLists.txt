@@ -1,2 +1,2 @@
-breaksim_test(test_fragmenter test_fragmenter.cpp)
+breaksim_test(test_fragmenter test_fragmenter.cpp test_region.cpp)
 target_link_libraries(test_fragmenter PRIVATE breaksim_fragmenter breaksim_scene)

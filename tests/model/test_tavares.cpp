@@ -124,6 +124,24 @@ TEST(Tavares, ImpactBreaksOrDamages) {
   EXPECT_TRUE(above.broke);
 }
 
+TEST(Tavares, ImpactsToFailure) {
+  EXPECT_EQ(impacts_to_failure(5.0, 100.0, 100.5, 10), 1);  // above E0: the first event breaks
+  EXPECT_EQ(impacts_to_failure(5.0, 100.0, 1e-6, 10), 11);  // negligible damage: not within 10
+  // At half of E0 the threshold falls below the event energy after a few events: the count is
+  // the first n whose threshold E_{n-1} is below Ek, and at most one event breaks.
+  const int n = impacts_to_failure(5.0, 100.0, 50.0, 1000);
+  ASSERT_GT(n, 1);
+  ASSERT_LE(n, 1000);
+  double En = 100.0;
+  for (int k = 1; k < n; ++k) {
+    EXPECT_LE(50.0, En) << "event " << k << " should not break";
+    En = apply_impact(5.0, En, 50.0).threshold;
+  }
+  EXPECT_GT(50.0, En);
+  // More energy per event never needs more events.
+  EXPECT_LE(impacts_to_failure(5.0, 100.0, 70.0, 1000), n);
+}
+
 TEST(Tavares, TnDecreasingInNIncreasingInEnergy) {
   for (const Material& m : {copper(), limestone()}) {
     std::array<double, 7> prev{};

@@ -29,7 +29,7 @@ InitialBody cube_at(const Vec3& centre, const Vec3& v, double unbreakable = 1e9)
 
 TEST(ClosedForms, FreeFall) {
   SimSettings s;
-  Lane lane(copper(), s, 1, /*with_anvil=*/false);
+  Lane lane(copper(), s, 1, AnvilDefinition::none());
   lane.add(cube_at(Vec3(0, 0, 0.1), Vec3(0, 0, 0)));
   double t = 0;
   while (t < 0.01 - 1e-15) t += lane.step(0.01 - t);
@@ -116,7 +116,7 @@ TEST(ClosedForms, RestitutionGivesKineticEnergyRatioESquared) {
 TEST(ClosedForms, EqualParticlesHeadOnGetVSquaredOverEight) {
   SimSettings s;
   s.gravity = 0;
-  Lane lane(copper(), s, 1, /*with_anvil=*/false);
+  Lane lane(copper(), s, 1, AnvilDefinition::none());
   const double v = 10.0;  // relative approach speed
   lane.add(cube_at(Vec3(0, 0, 0), Vec3(0, 0, 0)));
   lane.add(cube_at(Vec3(0, 0, kA + 1e-5), Vec3(0, 0, -v)));

@@ -98,7 +98,7 @@ TEST(Followup, BodiesMovingAsOneRigidFieldDoNotLimitEachOther) {
     SimSettings s;
     s.step_bound = rule;
     s.gravity = 0;
-    Lane lane(copper(), s, 1, /*with_anvil=*/false);
+    Lane lane(copper(), s, 1, AnvilDefinition::none());
     const Vec3 ca(0, -e / 2, 0), cb(0, e / 2, 0);  // field about the origin
     InitialBody a = cube(e, ca, v0 + w.cross(ca)), b = cube(e, cb, v0 + w.cross(cb));
     a.angular_velocity = w;
@@ -124,7 +124,7 @@ TEST(Followup, ApproachingPairsStillMeetAtTheClosedFormEnergy) {
   // they close in, and the event gets v^2/8 each.
   SimSettings s;
   s.gravity = 0;
-  Lane lane(copper(), s, 1, /*with_anvil=*/false);
+  Lane lane(copper(), s, 1, AnvilDefinition::none());
   const double a = 5e-3, v = 10.0;
   lane.add(cube(a, Vec3::Zero(), Vec3::Zero()));
   lane.add(cube(a, Vec3(0, 0, a + 2e-3), Vec3(0, 0, -v)));

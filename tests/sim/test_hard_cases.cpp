@@ -115,7 +115,7 @@ TEST(HardCases, FragmentOnAnAnvilAMillionTimesHeavier) {
   SimSettings s;
   s.gravity = 0;
   const double m = 2930 * 1e-9;  // a 1 mm cube of ore
-  Lane lane(copper(), s, 2, true, 0.01, 1e6 * m);
+  Lane lane(copper(), s, 2, AnvilDefinition::box(0.01, 1e6 * m));  // free, a million times heavier
   lane.add(box_body(Vec3::Constant(0.5e-3), Vec3(0, 0, 0.5e-3 + 1e-6), Vec3(0, 0, -10), 1e12));
   const double e0 = lane.mechanical_energy();
   while (lane.time() < 2e-4) lane.step(1.0);
@@ -159,14 +159,9 @@ TEST(HardCases, RepeatedSubCriticalImpactsBreakAtThePredictedCount) {
   const double E0 = 100.0;     // J/kg
   const double Ek = 0.5 * E0;  // each impact
   // Model prediction: apply eqs. 4-5 until an impact exceeds the threshold.
-  int predicted = 0;
-  for (double En = E0;;) {
-    ++predicted;
-    const model::ImpactOutcome o = model::apply_impact(copper().gamma, En, Ek);
-    if (o.broke) break;
-    En = o.threshold;
-  }
+  const int predicted = model::impacts_to_failure(copper().gamma, E0, Ek, 50);
   ASSERT_GT(predicted, 2);
+  ASSERT_LE(predicted, 50);
   Lane lane(copper(), s, 4);
   const double h = 2.5e-3;
   const Vec3 start(0, 0, h + 1e-5);

@@ -1,14 +1,15 @@
-#include "cli/validation.hpp"
+#include "study/validation.hpp"
 
 #include <boost/math/distributions/binomial.hpp>
 #include <boost/math/distributions/normal.hpp>
+#include <algorithm>
 #include <cmath>
 
-#include "cli/drop_report.hpp"
+#include "study/progeny.hpp"
 #include "core/hash.hpp"
 #include "model/tavares.hpp"
 
-namespace breaksim::cli {
+namespace breaksim::study {
 
 std::vector<double> validation_energies(const model::Material& m, double size, int count) {
   const boost::math::normal n;
@@ -37,6 +38,16 @@ scene::DropScene energy_scene(const scene::DropScene& base, double energy, size_
   return sc;
 }
 
+}  // namespace
+
+FractionInterval clopper_pearson_95(int n, int broken) {
+  using B = boost::math::binomial_distribution<double>;
+  FractionInterval ci;
+  ci.low = B::find_lower_bound_on_p(n, broken, 0.025, B::clopper_pearson_exact_interval);
+  ci.high = B::find_upper_bound_on_p(n, broken, 0.025, B::clopper_pearson_exact_interval);
+  return ci;
+}
+
 EnergyRow energy_row(const scene::DropScene& sc, const sim::DropResult& r, int particles) {
   const model::Material& mat = sc.spec.material;
   const double L = sc.spec.size;
@@ -62,9 +73,9 @@ EnergyRow energy_row(const scene::DropScene& sc, const sim::DropResult& r, int p
   row.absorbed_mean = sum / n;
   row.absorbed_sd = particles > 1 ? std::sqrt(std::max(0.0, (sum2 - sum * sum / n) / (n - 1))) : 0.0;
   row.fraction_broken = row.broken / n;
-  using B = boost::math::binomial_distribution<double>;
-  row.ci95_low = B::find_lower_bound_on_p(n, row.broken, 0.025, B::clopper_pearson_exact_interval);
-  row.ci95_high = B::find_upper_bound_on_p(n, row.broken, 0.025, B::clopper_pearson_exact_interval);
+  const FractionInterval ci = clopper_pearson_95(particles, row.broken);
+  row.ci95_low = ci.low;
+  row.ci95_high = ci.high;
   row.model_P0_nominal = model::breakage_probability(mat, L, sc.nominal_energy);
   row.model_P0_absorbed = p0 / n;
   row.model_inside_ci = row.model_P0_absorbed >= row.ci95_low && row.model_P0_absorbed <= row.ci95_high;
@@ -84,7 +95,32 @@ EnergyRow energy_row(const scene::DropScene& sc, const sim::DropResult& r, int p
   return row;
 }
 
-}  // namespace
+const std::vector<EnergyColumn>& energy_columns() {
+  using V = std::variant<double, int, bool, std::uint64_t>;
+  static const std::vector<EnergyColumn> columns{
+      {"nominal_energy_J_per_kg", "nominal_energy_J_per_kg", [](const EnergyRow& r) -> V { return r.nominal_energy; }},
+      {"absorbed_energy_mean_J_per_kg", "absorbed_mean_J_per_kg", [](const EnergyRow& r) -> V { return r.absorbed_mean; }},
+      {"absorbed_energy_sd_J_per_kg", "absorbed_sd_J_per_kg", [](const EnergyRow& r) -> V { return r.absorbed_sd; }},
+      {"particles", "particles", [](const EnergyRow& r) -> V { return r.particles; }},
+      {"broken", "broken", [](const EnergyRow& r) -> V { return r.broken; }},
+      {"fraction_broken", "fraction_broken", [](const EnergyRow& r) -> V { return r.fraction_broken; }},
+      {"ci95_low", "ci95_low", [](const EnergyRow& r) -> V { return r.ci95_low; }},
+      {"ci95_high", "ci95_high", [](const EnergyRow& r) -> V { return r.ci95_high; }},
+      {"model_P0_nominal", "model_P0_nominal", [](const EnergyRow& r) -> V { return r.model_P0_nominal; }},
+      {"model_P0_absorbed", "model_P0_absorbed", [](const EnergyRow& r) -> V { return r.model_P0_absorbed; }},
+      {"model_inside_ci95", "model_inside_ci95", [](const EnergyRow& r) -> V { return r.model_inside_ci; }},
+      {"t10", "t10", [](const EnergyRow& r) -> V { return r.t10; }},
+      {"t10_resolved", "t10_resolved", [](const EnergyRow& r) -> V { return r.t10_resolved; }},
+      {"model_t10", "model_t10", [](const EnergyRow& r) -> V { return r.model_t10; }},
+      {"max_psd_error_points", "max_psd_error_points", [](const EnergyRow& r) -> V { return r.max_psd_error_points; }},
+      {"psd_consistent", "psd_consistent", [](const EnergyRow& r) -> V { return r.psd_consistent; }},
+      {"mass_error_relative", "mass_error_relative", [](const EnergyRow& r) -> V { return r.mass_error_relative; }},
+      {"rebound_energy_ratio", "rebound_energy_ratio", [](const EnergyRow& r) -> V { return r.rebound_energy_ratio; }},
+      {"steps", "steps", [](const EnergyRow& r) -> V { return r.steps; }},
+      {"wall_seconds", "wall_seconds", [](const EnergyRow& r) -> V { return r.wall_seconds; }},
+  };
+  return columns;
+}
 
 std::vector<MaterialResult> run_validations(const std::vector<scene::DropScene>& bases,
                                             const std::vector<std::vector<double>>& energies, int particles, int threads,
@@ -109,9 +145,23 @@ std::vector<MaterialResult> run_validations(const std::vector<scene::DropScene>&
   return out;
 }
 
+PooledPsdGap pooled_psd_gap(const MaterialResult& res) {
+  std::vector<double> gap;
+  int nb = 0;
+  for (const EnergyRow& r : res.rows) {
+    if (r.broken == 0) continue;
+    gap.resize(r.sieves.size(), 0.0);
+    for (size_t k = 0; k < r.sieves.size(); ++k) gap[k] += r.broken * (r.passing[k] - r.model_passing[k]);
+    nb += r.broken;
+  }
+  double g = 0;
+  for (double x : gap) g = std::max(g, std::abs(x) / std::max(1, nb));
+  return {g, nb};
+}
+
 MaterialResult run_validation(const scene::DropScene& base, const std::vector<double>& energies, int particles,
                               int threads, const std::function<void(int, int)>& progress) {
   return std::move(run_validations({base}, {energies}, particles, threads, progress).front());
 }
 
-}  // namespace breaksim::cli
+}  // namespace breaksim::study

@@ -1,13 +1,16 @@
 #pragma once
-/// \file The validation study shared by `breaksim validate` and `breaksim study`: drops at a
-/// series of nominal energies per material, compared with the Tavares model.
+/// \file The validation experiment shared by `breaksim validate` and `breaksim study`: drops at a
+/// series of nominal energies per material, compared with the Tavares model (breakage fraction
+/// with its Clopper-Pearson interval, t10, progeny distribution, rebound).
+#include <cstdint>
 #include <functional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "scene/drop_scene.hpp"
 
-namespace breaksim::cli {
+namespace breaksim::study {
 
 /// Statistics of the drops at one nominal energy.
 struct EnergyRow {
@@ -30,10 +33,31 @@ struct EnergyRow {
   std::uint64_t steps = 0;
 };
 
+/// One scalar column of an EnergyRow as written out (summary.json and the per-material CSV):
+/// the one definition of the row's names, order and units.
+struct EnergyColumn {
+  const char* json_key;  ///< key in summary.json (SI unit in the name where dimensional)
+  const char* csv_key;   ///< header in the CSV
+  std::variant<double, int, bool, std::uint64_t> (*value)(const EnergyRow&);
+};
+
+/// Every scalar column of an EnergyRow, in output order (the progeny distribution vectors are
+/// written separately).
+const std::vector<EnergyColumn>& energy_columns();
+
 struct MaterialResult {
   std::string material;
   std::vector<EnergyRow> rows;
 };
+
+/// Clopper-Pearson exact two-sided 95 % interval of a binomial fraction: `broken` of `n`.
+struct FractionInterval {
+  double low = 0, high = 1;
+};
+FractionInterval clopper_pearson_95(int n, int broken);
+
+/// The statistics of one drop test `r` of scene `sc` with `particles` drops (its first impacts).
+EnergyRow energy_row(const scene::DropScene& sc, const sim::DropResult& r, int particles);
 
 /// The paper's 16 nominal energies: breakage probabilities from 0.1 % to 99.99 %, equally
 /// spaced in the normal quantile of P0, mapped through the model's inverse (unit: J/kg).
@@ -51,4 +75,12 @@ std::vector<MaterialResult> run_validations(const std::vector<scene::DropScene>&
                                             const std::vector<std::vector<double>>& energies, int particles, int threads,
                                             const std::function<void(int, int)>& progress);
 
-}  // namespace breaksim::cli
+/// The progeny of every broken particle of a material, pooled over the energies (every particle
+/// has the same mass), against the model's distribution at their own t10.
+struct PooledPsdGap {
+  double gap_points = 0;  ///< largest |pooled passing - pooled model| over the sizes (points)
+  int broken = 0;         ///< broken particles pooled
+};
+PooledPsdGap pooled_psd_gap(const MaterialResult& result);
+
+}  // namespace breaksim::study

@@ -1,0 +1,146 @@
+#include "study/settings_study.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/size_distribution.hpp"
+#include "scene/drop_scene.hpp"
+#include "sim/drop.hpp"
+#include "study/validation.hpp"
+
+namespace breaksim::study {
+
+Errors evaluate(const std::vector<model::Material>& mats, const Config& c, int particles, int energy_count,
+                std::uint64_t seed) {
+  Errors e;
+  scene::DropScene base = scene::default_drop_scene();
+  base.spec.seed = seed;
+  base.spec.stop_after_first_impact = true;
+  base.spec.settings = c.settings;
+  const auto t0 = std::chrono::steady_clock::now();
+  int rows = 0, rebound_rows = 0;
+  std::vector<scene::DropScene> bases;
+  std::vector<std::vector<double>> energies;
+  for (const model::Material& m : mats) {
+    bases.push_back(base);
+    bases.back().spec.material = m;
+    energies.push_back(validation_energies(m, base.spec.size, energy_count));
+  }
+  for (const MaterialResult& r : run_validations(bases, energies, particles, c.threads, {})) {
+    for (const EnergyRow& row : r.rows) {
+      const double half = 0.5 * (row.ci95_high - row.ci95_low);
+      e.breakage_deviation += half > 0 ? std::abs(row.fraction_broken - row.model_P0_absorbed) / half : 0.0;
+      ++rows;
+      if (row.broken > 0) {
+        e.t10_error = std::max(e.t10_error, std::abs(row.t10 - row.model_t10));
+        e.psd_gap = std::max(e.psd_gap, row.max_psd_error_points);
+      }
+      if (row.broken < row.particles) {
+        e.rebound += row.rebound_energy_ratio;
+        ++rebound_rows;
+      }
+      e.mass_error = std::max(e.mass_error, row.mass_error_relative);
+    }
+  }
+  e.breakage_deviation /= std::max(1, rows);
+  e.rebound /= std::max(1, rebound_rows);
+  e.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return e;
+}
+
+void score_against_reference(Errors& e, const Errors& reference) {
+  e.rebound_error = std::abs(e.rebound - reference.rebound);
+  e.normalised = std::max({e.breakage_deviation / 1.0, e.t10_error / 0.5, e.psd_gap / 2.0, e.rebound_error / 0.01});
+}
+
+std::vector<FollowStats> run_followup(const std::vector<model::Material>& mats, const sim::SimSettings& settings,
+                                      int particles, std::uint64_t seed, double after) {
+  std::vector<sim::DropSpec> specs;
+  for (const model::Material& m : mats) {
+    scene::DropScene sc = scene::default_drop_scene();
+    sc.spec.material = m;
+    sc.spec.count = particles;
+    sc.spec.seed = seed;
+    sc.spec.after = after;
+    sc.spec.settings = settings;
+    scene::ImpactChoice c;
+    c.probability = 0.5;
+    scene::apply_impact(sc, c, "follow-up study");
+    specs.push_back(sc.spec);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<sim::DropResult> rs = sim::run_drops(specs, 2);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::vector<FollowStats> out;
+  for (size_t m = 0; m < mats.size(); ++m) {
+    const sim::DropResult& r = rs[m];
+    FollowStats f;
+    f.wall = wall;
+    f.cpu = r.lane_cpu_seconds;
+    f.sieves = sqrt2_sieve_series(specs[m].size, specs[m].settings.d_min);
+    std::vector<double> sizes, masses;
+    for (const sim::DropParticle& p : r.particles) {
+      sizes.insert(sizes.end(), p.progeny_sizes.begin(), p.progeny_sizes.end());
+      sizes.insert(sizes.end(), p.fines_sizes.begin(), p.fines_sizes.end());
+      masses.insert(masses.end(), p.progeny_masses.begin(), p.progeny_masses.end());
+      masses.insert(masses.end(), p.fines_masses.begin(), p.fines_masses.end());
+      f.kinetic_end += p.kinetic_energy_end;
+      f.broken_first += p.broken;
+    }
+    f.passing = passing_of(f.sieves, sizes, masses);
+    for (const auto& lane : r.events) {
+      for (size_t k = 0; k < lane.size(); ++k) {
+        if (k > 0) {
+          ++f.secondary_events;
+          f.secondary_energy += lane[k].energy;
+          f.rebreaks += lane[k].broke_a + lane[k].broke_b;
+        }
+      }
+    }
+    f.impact = r.impact_energy;
+    f.created = r.kinetic_energy_created;
+    f.mass_error = r.max_mass_error_relative;
+    f.steps = r.steps;
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+FollowStats totals(const std::vector<FollowStats>& v) {
+  FollowStats t;
+  for (const FollowStats& f : v) {
+    t.secondary_events += f.secondary_events;
+    t.secondary_energy += f.secondary_energy;
+    t.rebreaks += f.rebreaks;
+    t.kinetic_end += f.kinetic_end;
+    t.created += f.created;
+    t.impact += f.impact;
+    t.mass_error = std::max(t.mass_error, f.mass_error);
+    t.steps += f.steps;
+    t.cpu += f.cpu;
+    t.broken_first += f.broken_first;
+    t.wall = f.wall;
+  }
+  return t;
+}
+
+FollowErrors compare(const std::vector<FollowStats>& a, const std::vector<FollowStats>& ref) {
+  FollowErrors e;
+  using namespace followup_tolerance;
+  auto rel = [](double x, double r) { return std::abs(x - r) / std::max(std::abs(r), 1e-300); };
+  for (size_t m = 0; m < a.size(); ++m) {
+    for (size_t k = 0; k < a[m].passing.size(); ++k) e.psd = std::max(e.psd, std::abs(a[m].passing[k] - ref[m].passing[k]));
+  }
+  const FollowStats t = totals(a), r = totals(ref);
+  e.events = rel(t.secondary_events, r.secondary_events);
+  e.energy = rel(t.secondary_energy, r.secondary_energy);
+  e.rebreaks = std::abs(t.rebreaks - r.rebreaks) / std::max(4.0, 1.0 * r.rebreaks);
+  e.kinetic = rel(t.kinetic_end, r.kinetic_end);
+  e.created = t.created / t.impact;
+  e.normalised = std::max({e.psd / kTolPsdPoints, e.events / kTolSecondaryEvents, e.energy / kTolSecondaryEnergy,
+                           e.rebreaks / kTolRebreaks, e.kinetic / kTolKinetic, e.created / kTolCreated});
+  return e;
+}
+
+}  // namespace breaksim::study

@@ -1,0 +1,92 @@
+#pragma once
+/// \file `breaksim study`: speed against error over a grid of settings. Two experiments: a reduced
+/// validation per setting (breakage, t10, progeny, rebound against a reference with ten times
+/// smaller steps), and the follow-up (drops at P0 = 50 % followed past the first impact, each
+/// setting against a reference with a ten times smaller step bound).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "model/material.hpp"
+#include "sim/settings.hpp"
+
+namespace breaksim::study {
+
+/// One setting of the grid.
+struct Config {
+  std::string name;
+  sim::SimSettings settings;
+  int threads = 2;
+};
+
+/// Errors of a reduced validation with one setting.
+struct Errors {
+  double wall = 0;                ///< wall time of the validation (unit: s)
+  double breakage_deviation = 0;  ///< mean |fraction - model| / half-width of the 95 % interval
+  double t10_error = 0;           ///< max |t10 - model t10| (points)
+  double psd_gap = 0;             ///< max PSD gap (points)
+  double rebound = 0;             ///< mean rebound energy ratio of unbroken particles
+  double rebound_error = 0;       ///< |rebound - reference rebound| (score_against_reference)
+  double mass_error = 0;          ///< largest relative mass error
+  double normalised = 0;          ///< max of each error over its target (score_against_reference)
+};
+
+/// Reduced validation of `mats` with the default scene and `c`'s settings: `energy_count`
+/// energies per material, `particles` drops each, first impacts only.
+Errors evaluate(const std::vector<model::Material>& mats, const Config& c, int particles, int energy_count,
+                std::uint64_t seed);
+
+/// Sets e.rebound_error and e.normalised (targets: 1 CI half-width, 0.5 t10 points, 2 PSD points,
+/// 0.01 of rebound energy ratio).
+void score_against_reference(Errors& e, const Errors& reference);
+
+/// Tolerances of the follow-up against the reference (docs/simulation.md, "Accuracy of the
+/// follow-up"): a setting is within them when every normalised error is <= 1. Counts and
+/// energies are pooled over the materials; the distribution gap is the largest.
+namespace followup_tolerance {
+inline constexpr double kTolPsdPoints = 2.0;        ///< final progeny distribution (fragments + fines)
+inline constexpr double kTolSecondaryEvents = 0.15; ///< number of secondary events, relative
+inline constexpr double kTolSecondaryEnergy = 0.10; ///< their total energy, relative
+inline constexpr double kTolRebreaks = 0.25;        ///< re-breakages, relative to max(reference, 4)
+inline constexpr double kTolKinetic = 0.05;         ///< kinetic energy at the end, relative
+inline constexpr double kTolCreated = 1e-3;         ///< energy created / impact energy (the hard cases' solver bound)
+}  // namespace followup_tolerance
+
+/// Statistics of the follow-up drops of one material (or, from totals(), of all).
+struct FollowStats {
+  std::vector<double> sieves, passing;  ///< final progeny, fragments + fines (unit: m, mass %)
+  int secondary_events = 0;             ///< events after each lane's first
+  double secondary_energy = 0;          ///< (unit: J)
+  int rebreaks = 0;                     ///< breakages after each lane's first event
+  double kinetic_end = 0, impact = 0, created = 0;  ///< (unit: J)
+  double mass_error = 0;                ///< largest relative mass error
+  double wall = 0, cpu = 0;             ///< (unit: s)
+  std::uint64_t steps = 0;
+  int broken_first = 0;                 ///< particles broken at their first impact
+};
+
+struct FollowConfig {
+  std::string name;
+  sim::SimSettings settings;
+};
+
+/// Normalised errors of a follow-up against its reference (relative unless stated).
+struct FollowErrors {
+  double psd = 0;  ///< largest gap of the final distribution over the materials (points)
+  double events = 0, energy = 0, rebreaks = 0, kinetic = 0;
+  double created = 0;  ///< energy created / impact energy
+  double normalised = 0;  ///< max of each error over its tolerance
+};
+
+/// Drops at P0 = 50 % of each material (default scene, `particles` each, on 2 threads) followed
+/// for `after` (unit: s) past the first impact, one entry per material.
+std::vector<FollowStats> run_followup(const std::vector<model::Material>& mats, const sim::SimSettings& settings,
+                                      int particles, std::uint64_t seed, double after);
+
+/// Counts and energies summed over the materials (mass error: the largest; wall: the last).
+FollowStats totals(const std::vector<FollowStats>& v);
+
+/// Errors of `a` against the reference `ref` (the same materials in the same order).
+FollowErrors compare(const std::vector<FollowStats>& a, const std::vector<FollowStats>& ref);
+
+}  // namespace breaksim::study

@@ -1,0 +1,153 @@
+// The simulation owns its settings: one field table (names, ranges, output keys), checked at every
+// entry (Lane, run_drop); a lane's exception reaches the caller with its type.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <set>
+#include <string>
+
+#include "core/error.hpp"
+#include "scene/drop_scene.hpp"
+#include "scene/materials.hpp"
+#include "sim/drop.hpp"
+#include "sim/lane.hpp"
+#include "sim/settings.hpp"
+
+namespace breaksim::sim {
+namespace {
+
+const model::Material& copper() {
+  static const model::Material m = scene::load_material("copper_ore");
+  return m;
+}
+
+// The InputError message of f(), or "" if it does not throw one.
+template <class F>
+std::string input_error(F f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SettingsTable, EveryFieldOnceWithItsKeys) {
+  std::set<std::string> names, keys;
+  for (const SettingField& f : setting_fields()) {
+    EXPECT_TRUE(names.insert(f.name).second) << f.name;
+    EXPECT_TRUE(keys.insert(f.json_key).second) << f.json_key;
+    EXPECT_EQ(find_setting(f.name), &f);
+    EXPECT_NE(std::string(f.doc), "") << f.name;
+  }
+  EXPECT_EQ(names.size(), 27u);  // every member of SimSettings
+  EXPECT_EQ(find_setting("no_such_setting"), nullptr);
+  const SimSettings d;
+  EXPECT_EQ(std::get<std::string>(setting_value(d, *find_setting("contact_energy"))), "effective_mass");
+  EXPECT_EQ(std::get<std::string>(setting_value(d, *find_setting("progeny"))), "beta");
+  EXPECT_EQ(std::get<double>(setting_value(d, *find_setting("gravity"))), 9.81);
+  EXPECT_EQ(std::get<int>(setting_value(d, *find_setting("solver_iterations"))), 100);
+  EXPECT_EQ(std::get<bool>(setting_value(d, *find_setting("rebreak"))), true);
+  SimSettings s;
+  const SettingChoice& c = std::get<SettingChoice>(find_setting("spawn_velocity")->member);
+  EXPECT_TRUE(c.set(s, "pre_impact"));
+  EXPECT_EQ(s.spawn_velocity, SpawnVelocity::PreImpact);
+  EXPECT_FALSE(c.set(s, "sideways"));
+  EXPECT_EQ(c.choices(), "\"post_loading\" or \"pre_impact\"");
+}
+
+TEST(SettingsTable, DefaultsPassEveryRealRejectsNaNAndItsBounds) {
+  EXPECT_NO_THROW(validate_settings(SimSettings{}, "test"));
+  for (const SettingField& f : setting_fields()) {
+    const auto* m = std::get_if<double SimSettings::*>(&f.member);
+    if (!m) continue;
+    SimSettings s;
+    s.**m = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_NE(input_error([&] { validate_settings(s, "test"); }).find(std::string("settings.") + f.name), std::string::npos)
+        << f.name;
+    s.**m = std::numeric_limits<double>::infinity();
+    EXPECT_NE(input_error([&] { validate_settings(s, "test"); }), "") << f.name;
+    if (f.lo > -1e300) {  // just below the lower bound (or at it, if open)
+      s = SimSettings{};
+      s.**m = f.lo_open ? f.lo : f.lo - 1e-3 * std::max(1.0, std::abs(f.lo));
+      if (!(f.zero_allowed && s.**m == 0)) {
+        EXPECT_NE(input_error([&] { validate_settings(s, "test"); }), "") << f.name;
+      }
+    }
+  }
+  SimSettings s;
+  s.min_time_step = 2 * s.max_time_step;  // the one rule between fields
+  EXPECT_NE(input_error([&] { validate_settings(s, "x"); }).find("settings.min_time_step"), std::string::npos);
+  s = SimSettings{};
+  s.max_hull_vertices = 0;  // no cap
+  EXPECT_NO_THROW(validate_settings(s, "x"));
+  s.max_hull_vertices = 4;
+  EXPECT_NE(input_error([&] { validate_settings(s, "x"); }).find("max_hull_vertices"), std::string::npos);
+}
+
+TEST(SettingsAtEntry, LaneRejectsWhatWouldDivideByZeroOrNeverEnd) {
+  SimSettings s;
+  s.anvil_poisson_ratio = 1;  // 1 - nu^2 = 0 in the contact stiffness
+  EXPECT_NE(input_error([&] { Lane lane(copper(), s, 1); }).find("settings.anvil_poisson_ratio"), std::string::npos);
+  s = SimSettings{};
+  s.solver_tolerance = -1;
+  EXPECT_NE(input_error([&] { Lane lane(copper(), s, 1); }).find("settings.solver_tolerance"), std::string::npos);
+  s = SimSettings{};
+  s.rest_time = std::nan("");
+  EXPECT_NE(input_error([&] { Lane lane(copper(), s, 1); }).find("settings.rest_time"), std::string::npos);
+  s = SimSettings{};
+  s.restitution_velocity_threshold = -1e-3;
+  EXPECT_NE(input_error([&] { Lane lane(copper(), s, 1); }).find("restitution_velocity_threshold"), std::string::npos);
+  EXPECT_NE(input_error([&] { Lane lane(copper(), SimSettings{}, 1, AnvilDefinition::box(0.0)); }).find("anvil"),
+            std::string::npos);
+  EXPECT_NO_THROW(Lane(copper(), SimSettings{}, 1, AnvilDefinition::none()));
+}
+
+DropSpec tiny_drop() {
+  scene::DropScene sc = scene::default_drop_scene();
+  sc.spec.count = 2;
+  sc.spec.time_limit = 1e-4;
+  return sc.spec;
+}
+
+TEST(SettingsAtEntry, RunDropChecksItsSettingsBeforeAnyLane) {
+  DropSpec spec = tiny_drop();
+  spec.settings.rest_linear_speed = -1;
+  EXPECT_NE(input_error([&] { run_drop(spec, 1); }).find("settings.rest_linear_speed"), std::string::npos);
+  spec = tiny_drop();
+  spec.count = 0;
+  EXPECT_NE(input_error([&] { run_drop(spec, 1); }).find("count"), std::string::npos);
+}
+
+TEST(LaneErrors, KeepTheirTypeAcrossThreads) {
+  // A shape the lane rejects (not convex: a vertex pushed inside) is found inside each lane: the
+  // caller gets an InputError (exit 2), named with the lane, from any thread count.
+  DropSpec spec = tiny_drop();
+  spec.shape = make_box(Vec3(1, 1, 1));
+  spec.shape.vertices[0] *= 0.1;
+  spec.random_orientation = false;
+  for (int threads : {1, 2}) {
+    const std::string what = input_error([&] { run_drop(spec, threads); });
+    EXPECT_EQ(what.rfind("drop ", 0), 0u) << what;
+    EXPECT_NE(what.find("particle shape"), std::string::npos) << what;
+  }
+}
+
+TEST(LaneResult, OneLaneAloneMatchesTheSameLaneInARun) {
+  const DropSpec spec = tiny_drop();
+  const LaneResult one = run_drop_lane(spec, 1);
+  const DropResult all = run_drop(spec, 2);
+  EXPECT_EQ(one.particle.state_hash, all.particles[1].state_hash);
+  EXPECT_EQ(one.events.size(), all.events[1].size());
+  EXPECT_TRUE(one.snapshots.empty());  // none asked for
+  EXPECT_LE(one.max_mass_error, all.max_mass_error_relative);
+  DropSpec snap = spec;
+  snap.snapshot_interval = 2e-5;
+  const LaneResult s = run_drop_lane(snap, 1);
+  EXPECT_GE(s.snapshots.size(), 4u);
+  EXPECT_EQ(s.particle.state_hash, one.particle.state_hash);  // recording never changes the steps
+}
+
+}  // namespace
+}  // namespace breaksim::sim

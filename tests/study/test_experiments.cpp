@@ -1,0 +1,161 @@
+// The repeated-impact, settings-study and fragmenter-study experiments called directly.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "core/error.hpp"
+#include "model/tavares.hpp"
+#include "scene/drop_scene.hpp"
+#include "scene/materials.hpp"
+#include "study/fragment_study.hpp"
+#include "study/repeated.hpp"
+#include "study/settings_study.hpp"
+
+namespace breaksim::study {
+namespace {
+
+TEST(Repeated, CountsAndHistogramsAgreeWithTheRows) {
+  const scene::DropScene base = scene::default_drop_scene();
+  const model::Material& mat = base.spec.material;
+  const int max_impacts = 30;
+  const RepeatedCase rc = run_repeated_impacts(mat, base.spec, 0.7, 3, 1, max_impacts);
+  EXPECT_EQ(rc.material, mat.name);
+  EXPECT_NEAR(rc.impact_energy, 0.7 * model::e50(mat, base.spec.size), 1e-12 * rc.impact_energy);
+  ASSERT_EQ(rc.rows.size(), 3u);
+  ASSERT_EQ(rc.histogram_simulated.size(), static_cast<size_t>(max_impacts) + 2);
+  int broken = 0, agree = 0;
+  for (const RepeatedParticle& p : rc.rows) {
+    EXPECT_GT(p.fracture_energy, 0.0);
+    broken += p.broke;
+    EXPECT_EQ(p.broke, p.impacts_simulated > 0);
+    if (p.broke) {
+      EXPECT_LE(p.impacts_simulated, max_impacts);
+      // The last impact broke it: its energy exceeded the threshold the damage law leaves.
+      EXPECT_GT(p.absorbed, 0.0);
+    }
+    // Face-down, the same pose at every relaunch: every particle absorbs the same energy, at
+    // most v^2/2 (the effective mass of a contact is below the particle's).
+    EXPECT_NEAR(p.absorbed, rc.rows.front().absorbed, 1e-9 * p.absorbed);
+    EXPECT_LE(p.absorbed, rc.impact_energy * (1 + 1e-9));
+    EXPECT_GT(p.absorbed, 0.5 * rc.impact_energy);
+    agree += p.broke ? p.impacts_simulated == p.impacts_model : p.impacts_model < 0;
+    if (p.impacts_model_nominal > 0) {
+      EXPECT_LE(p.impacts_model_nominal, max_impacts);
+    }
+  }
+  EXPECT_EQ(rc.broken, broken);
+  EXPECT_EQ(rc.same_count_as_model, agree);
+  EXPECT_EQ(std::accumulate(rc.histogram_simulated.begin(), rc.histogram_simulated.end(), 0), 3);
+  EXPECT_EQ(std::accumulate(rc.histogram_model.begin(), rc.histogram_model.end(), 0), 3);
+  EXPECT_EQ(std::accumulate(rc.histogram_model_nominal.begin(), rc.histogram_model_nominal.end(), 0), 3);
+  EXPECT_EQ(rc.histogram_simulated.back(), 3 - broken);
+  // Same seed, same result.
+  const RepeatedCase again = run_repeated_impacts(mat, base.spec, 0.7, 3, 1, max_impacts);
+  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(again.rows[i].impacts_simulated, rc.rows[i].impacts_simulated);
+  EXPECT_THROW(run_repeated_impacts(mat, base.spec, 1.5, 3, 1, max_impacts), InputError);
+  EXPECT_THROW(run_repeated_impacts(mat, base.spec, 0.5, 0, 1, max_impacts), InputError);
+}
+
+TEST(SettingsStudy, ScoreAgainstTheReference) {
+  Errors ref;
+  ref.rebound = 0.30;
+  Errors e;
+  e.breakage_deviation = 0.5;
+  e.t10_error = 0.2;   // 0.4 of its target
+  e.psd_gap = 3.0;     // 1.5 of its target: the largest
+  e.rebound = 0.305;   // 0.5 of its target
+  score_against_reference(e, ref);
+  EXPECT_NEAR(e.rebound_error, 0.005, 1e-12);
+  EXPECT_NEAR(e.normalised, 1.5, 1e-12);
+  e.rebound = 0.33;
+  score_against_reference(e, ref);
+  EXPECT_NEAR(e.normalised, 3.0, 1e-9);  // now the rebound: 0.03 / 0.01
+}
+
+TEST(SettingsStudy, FollowupComparison) {
+  FollowStats a;
+  a.passing = {100, 50, 10};
+  a.secondary_events = 20;
+  a.secondary_energy = 1.0;
+  a.rebreaks = 8;
+  a.kinetic_end = 2.0;
+  a.impact = 10.0;
+  a.created = 1e-3;
+  a.mass_error = 1e-14;
+  a.steps = 100;
+  FollowStats b = a;
+  b.mass_error = 2e-14;
+  b.steps = 50;
+  const FollowStats t = totals({a, b});
+  EXPECT_EQ(t.secondary_events, 40);
+  EXPECT_EQ(t.steps, 150u);
+  EXPECT_DOUBLE_EQ(t.mass_error, 2e-14);  // the largest, not the sum
+  // Against itself: no error but the energy created (1e-4 of the impact energy).
+  const FollowErrors same = compare({a, b}, {a, b});
+  EXPECT_EQ(same.psd, 0.0);
+  EXPECT_EQ(same.events, 0.0);
+  EXPECT_NEAR(same.created, 1e-4, 1e-15);
+  EXPECT_NEAR(same.normalised, 1e-4 / followup_tolerance::kTolCreated, 1e-12);
+  FollowStats c = a;
+  c.passing = {100, 53, 10};  // 3 points off at one size
+  c.secondary_events = 23;    // 15 % more
+  const FollowErrors off = compare({c}, {a});
+  EXPECT_DOUBLE_EQ(off.psd, 3.0);
+  EXPECT_NEAR(off.events, 0.15, 1e-12);
+  EXPECT_NEAR(off.normalised, 3.0 / followup_tolerance::kTolPsdPoints, 1e-12);
+}
+
+TEST(FragmentStudy, CaseStatisticsOverSeeds) {
+  FragmentStudySetup setup;
+  setup.size = 5.47e-3;
+  setup.parent = scaled_to_sieve_size(make_box(Vec3(1, 1, 1)), setup.size);
+  setup.settings.learn_shape = false;
+  setup.seeds = 2;
+  FragmentCase c;
+  c.material = scene::load_material("copper_ore");
+  c.probability = 0.5;
+  c.energy = model::energy_at_probability(c.material, setup.size, 0.5);
+  c.t10 = model::t10(c.material, setup.size, c.energy);
+  const FragmentCaseResult r = run_fragment_case(setup, c);
+  ASSERT_FALSE(r.sieves.empty());
+  ASSERT_EQ(r.mean.size(), r.sieves.size());
+  ASSERT_EQ(r.spread_sd.size(), r.sieves.size());
+  double worst = 0;
+  for (size_t k = 0; k < r.sieves.size(); ++k) {
+    EXPECT_GE(r.mean[k], 0.0);
+    EXPECT_LE(r.mean[k], 100.0 + 1e-9);
+    worst = std::max(worst, std::abs(r.mean[k] - r.target[k]));
+  }
+  EXPECT_DOUBLE_EQ(r.max_mean_error, worst);
+  // The anchor L/10 is on the grid; its error is the mean minus the target there.
+  ASSERT_TRUE(r.anchor_error(setup.size, 10).has_value());
+  EXPECT_FALSE(r.anchor_error(setup.size, 3.3).has_value());
+  // The fragments of each seed hold at most the parent's volume (the rest are fines).
+  for (int seed = 1; seed <= 2; ++seed) {
+    double v = 0;
+    int n = 0;
+    for (const FragmentCell& f : r.cells) {
+      if (f.seed != seed) continue;
+      v += f.volume_fraction;
+      ++n;
+    }
+    EXPECT_GT(n, 1);
+    EXPECT_LE(v, 1.0 + 1e-9);
+    EXPECT_GT(v, 0.5);
+  }
+  EXPECT_NEAR(r.mean_fragments, static_cast<double>(r.cells.size()) / 2, 1e-12);
+  EXPECT_GT(r.median_cpu_ms, 0.0);
+}
+
+TEST(FragmentStudy, RandomSurfacePointIsOnTheSurface) {
+  const ConvexPolyhedron cube = make_box(Vec3(0.5, 0.5, 0.5));
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const Vec3 p = random_surface_point(cube, seed);
+    EXPECT_NEAR(p.cwiseAbs().maxCoeff(), 0.5, 1e-12) << seed;
+  }
+  EXPECT_NE(random_surface_point(cube, 1), random_surface_point(cube, 2));
+}
+
+}  // namespace
+}  // namespace breaksim::study
