@@ -353,6 +353,12 @@ PYBIND11_MODULE(_breaksim, m) {
         return drop_dict(sc, r);
       },
       py::arg("scene"), py::arg("where"), py::arg("base_dir"), py::arg("threads"), py::arg("allow_long_run"));
+  bind_studies(m, &scene_from_dict, [](const std::function<void()>& job) {
+    run_interruptibly([&] {
+      job();
+      return 0;
+    });
+  });
   m.def(
       "scene_summary",
       [](const py::dict& scene_dict, const std::string& where, const std::string& base_dir) {

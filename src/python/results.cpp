@@ -157,6 +157,7 @@ py::dict drop_dict(const scene::DropScene& sc, const sim::DropResult& r) {
   out["fines"] = fines;
   out["events"] = ev;
   out["totals"] = totals;
+  out["psd"] = psd_dict(sc, r);
   return out;
 }
 

@@ -5,6 +5,8 @@
 #include <pybind11/pybind11.h>
 
 #include <cstring>
+#include <functional>
+#include <string>
 #include <vector>
 
 #include "scene/drop_scene.hpp"
@@ -27,5 +29,16 @@ pybind11::dict scene_dict_summary(const scene::DropScene& sc);
 /// entry, with its particle), "events" (one row per contact event, with its lane), "psd" (the
 /// progeny distribution against the model), "totals" (masses, energies, steps, state hash).
 pybind11::dict drop_dict(const scene::DropScene& sc, const sim::DropResult& r);
+
+/// The progeny distribution of a drop run against the model (study::progeny_psd).
+pybind11::dict psd_dict(const scene::DropScene& sc, const sim::DropResult& r);
+
+/// A scene from a dict with the scene file's keys (module.cpp).
+using SceneFromDict = scene::DropScene (*)(const pybind11::dict&, const std::string&, const std::string&);
+/// Runs a job on a worker thread with the GIL released, Ctrl-C checked (module.cpp).
+using Interruptible = void (*)(const std::function<void()>&);
+
+/// Binds validate() and study() (studies.cpp).
+void bind_studies(pybind11::module_& m, SceneFromDict scene_from_dict, Interruptible run);
 
 }  // namespace breaksim::python

@@ -23,7 +23,7 @@ __all__ = [
     "InputError", "EnvironmentFailure", "Material", "SizeDistribution", "material", "material_presets",
     "e50", "emax", "breakage_probability", "p0", "energy_at_probability", "fracture_energy_from_uniform",
     "e50b", "t10", "tn", "TN_SIZES", "damage", "apply_impact", "gaudin_schuhmann_exponent",
-    "progeny_distribution", "fragment", "drop", "load_scene",
+    "progeny_distribution", "fragment", "drop", "load_scene", "validate", "study",
 ]
 
 # Shipped data: a wheel carries assets/ inside the package; a build tree uses the source tree's.
@@ -227,8 +227,44 @@ def drop(scene=None, threads: int = 0, allow_long_run: bool = False, **overrides
     48 copper-ore particles at P0 = 50 %); keyword overrides are scene keys too (count=8,
     after="2 ms", settings={...}). threads=0 uses every core. Returns a dict with "scene",
     "particles" (one row per drop), "progeny" and "fines" (one row per body / fines entry),
-    "events" (one row per contact event), "totals" (masses, energies, steps, state_hash)."""
+    "events" (one row per contact event), "psd" (the progeny distribution of the broken
+    particles against the model), "totals" (masses, energies, steps, state_hash)."""
     if int(threads) < 0 or int(threads) > 1024:
         raise InputError("--threads: must be in [0, 1024]")
     d, where, base = _scene_dict(scene, overrides)
     return _core.drop(d, where, base, int(threads), bool(allow_long_run))
+
+
+def validate(materials=("copper_ore", "limestone"), scene=None, energies=None, energy_count: int = 16,
+             particles: int = 48, seed: int = 1, follow: bool = False, contact_energy: str = "", threads: int = 0,
+             allow_long_run: bool = False, **overrides) -> list:
+    """The paper's drop test against the model, as `breaksim validate` runs it.
+
+    For each material (preset names or paths), `particles` drops at each of `energy_count`
+    nominal energies (P0 from 0.1 % to 99.99 %) or at the given `energies` (J/kg), on the scene
+    (path, dict or None for the default: its shape, size, settings) with `seed`. Returns one
+    dict per material: "rows" (one entry per energy, the CSV's columns: fraction broken, its
+    Clopper-Pearson interval, the model's P0, t10, PSD error, ...), "sieves", "model_passing" and
+    "passing" (energies x sieves), "pooled_psd_gap_points", "E50"."""
+    if isinstance(materials, str):
+        materials = [m for m in materials.split(",")]
+    d, where, base = _scene_dict(scene, overrides)
+    es = [] if energies is None else [float(e) for e in _np.atleast_1d(energies)]
+    if int(threads) < 0 or int(threads) > 1024:
+        raise InputError("--threads: must be in [0, 1024]")
+    return _core.validate(d, where, base, [str(m) for m in materials], es, int(energy_count), int(particles),
+                          int(seed), bool(follow), str(contact_energy), int(threads), bool(allow_long_run))
+
+
+def study(materials=("copper_ore", "limestone"), particles: int = 8, energy_count: int = 4, seed: int = 1,
+          followup: bool = False, after: float = 2e-3, configs: dict | None = None) -> dict:
+    """Speed against error over settings, as `breaksim study` (or `--followup`) runs it.
+
+    `configs`: None (the command line's grid) or {name: settings dict with the scene file's
+    [settings] keys}. Returns {"configs": table, "reference": table}: per setting its wall time and
+    its errors against the reference with ten times smaller steps (the normalised error is the
+    largest error over its tolerance)."""
+    if isinstance(materials, str):
+        materials = [m for m in materials.split(",")]
+    return _core.study([str(m) for m in materials], int(particles), int(energy_count), int(seed), bool(followup),
+                       float(after), configs)
