@@ -22,8 +22,9 @@ struct Result {
   std::string out;
 };
 
-Result run(const std::string& args) {
-  const std::string cmd = std::string(BREAKSIM_EXE) + " " + args + " 2>/dev/null";
+// Runs the executable with `args`; `env` (e.g. "PATH=/x") is set for it alone.
+Result run(const std::string& args, const std::string& env = "") {
+  const std::string cmd = (env.empty() ? "" : env + " ") + std::string(BREAKSIM_EXE) + " " + args + " 2>/dev/null";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf{};
@@ -352,6 +353,18 @@ TEST(CliDrop, FramesAreWrittenAndAnUnwritableFramesFolderIsReportedFirst) {
   EXPECT_EQ(run("drop --count 2 --frames " + frames + " --color-by rainbow --out " + dir).code, 2);
   EXPECT_EQ(run("drop --count 2 --video x.mp4 --out " + dir).code, 2);  // --video needs --frames
   std::filesystem::remove_all(frames);
+}
+
+// The environment failing is exit 3, not bad input (docs/cli.md): a video without ffmpeg on the
+// PATH, found before any work, nothing written.
+TEST(CliDrop, MissingFfmpegIsAnEnvironmentFailure) {
+  const std::string dir = temp_dir("drop_noffmpeg_out"), frames = temp_dir("drop_noffmpeg_frames");
+  const std::string video = temp_dir("drop_noffmpeg") + ".mp4";
+  const Result r = run("drop --count 1 --frames " + frames + " --video " + video + " --out " + dir, "PATH=/nonexistent");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_FALSE(std::filesystem::exists(dir));
+  EXPECT_FALSE(std::filesystem::exists(frames));
+  EXPECT_FALSE(std::filesystem::exists(video));
 }
 }  // namespace
 
