@@ -8,6 +8,7 @@
 #include "model/tavares.hpp"
 #include "scene/drop_scene.hpp"
 #include "scene/materials.hpp"
+#include "sim/settings.hpp"
 #include "study/fragment_study.hpp"
 #include "study/repeated.hpp"
 #include "study/settings_study.hpp"
@@ -104,6 +105,41 @@ TEST(SettingsStudy, FollowupComparison) {
   EXPECT_DOUBLE_EQ(off.psd, 3.0);
   EXPECT_NEAR(off.events, 0.15, 1e-12);
   EXPECT_NEAR(off.normalised, 3.0 / followup_tolerance::kTolPsdPoints, 1e-12);
+}
+
+TEST(SettingsStudy, EvaluateIsIndependentOfThreadsAndConservesMass) {
+  const std::vector<model::Material> mats{scene::load_material("copper_ore")};
+  Config two{"default", sim::SimSettings{}, 2}, one{"threads=1", sim::SimSettings{}, 1};
+  const Errors a = evaluate(mats, two, 3, 2, 1), b = evaluate(mats, one, 3, 2, 1);
+  EXPECT_EQ(a.breakage_deviation, b.breakage_deviation);
+  EXPECT_EQ(a.t10_error, b.t10_error);
+  EXPECT_EQ(a.psd_gap, b.psd_gap);
+  EXPECT_EQ(a.rebound, b.rebound);
+  EXPECT_GE(a.breakage_deviation, 0.0);
+  EXPECT_LT(a.mass_error, 1e-12);
+  EXPECT_GT(a.rebound, 0.0);  // 3 drops at P0 = 0.1 %: unbroken ones rebound
+  EXPECT_LT(a.rebound, 1.0);  // restitution 0.5: they lose energy
+  EXPECT_GT(a.wall, 0.0);
+  // Another seed, other drops.
+  const Errors c = evaluate(mats, two, 3, 2, 2);
+  EXPECT_NE(c.rebound, a.rebound);
+}
+
+TEST(SettingsStudy, FollowupOfOneMaterial) {
+  const std::vector<model::Material> mats{scene::load_material("copper_ore")};
+  const std::vector<FollowStats> st = run_followup(mats, sim::SimSettings{}, 2, 1, 1e-4);
+  ASSERT_EQ(st.size(), 1u);
+  const FollowStats& f = st[0];
+  ASSERT_EQ(f.passing.size(), f.sieves.size());
+  for (size_t k = 1; k < f.passing.size(); ++k) EXPECT_LE(f.passing[k], f.passing[k - 1] + 1e-12);
+  EXPECT_GT(f.impact, 0.0);
+  EXPECT_LE(f.kinetic_end, f.impact);              // breakage and contacts never create energy
+  EXPECT_LT(f.created, 1e-3 * f.impact);           // the solver's bound (hard cases)
+  EXPECT_LT(f.mass_error, 1e-12);
+  EXPECT_GT(f.steps, 0u);
+  const FollowErrors self = compare(st, st);
+  EXPECT_EQ(self.psd, 0.0);
+  EXPECT_EQ(self.kinetic, 0.0);
 }
 
 TEST(FragmentStudy, CaseStatisticsOverSeeds) {
