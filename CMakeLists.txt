@@ -58,6 +58,24 @@ breaksim_require(GTest_FOUND "GoogleTest" libgtest-dev)
 find_package(benchmark CONFIG QUIET)
 breaksim_require(benchmark_FOUND "Google Benchmark" libbenchmark-dev)
 find_package(Threads REQUIRED)
+# MPI ranks for validate, study and drop (src/parallel). Without MPI the build goes on and the
+# binary runs on one process; its mpirun tests are skipped.
+option(BREAKSIM_MPI "Spread the lanes of validate, study and drop over MPI ranks (Open MPI)" ON)
+set(BREAKSIM_WITH_MPI OFF)
+if(BREAKSIM_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX QUIET)
+  find_program(BREAKSIM_MPIEXEC NAMES mpirun mpiexec)
+  if(MPI_CXX_FOUND AND BREAKSIM_MPIEXEC)
+    set(BREAKSIM_WITH_MPI ON)
+    message(STATUS "breaksim: MPI ${MPI_CXX_VERSION} (${BREAKSIM_MPIEXEC})")
+  else()
+    message(STATUS "breaksim: MPI not found (apt-get install libopenmpi-dev openmpi-bin, or run scripts/setup.sh): "
+                   "building without MPI ranks; the mpirun tests are skipped")
+  endif()
+else()
+  message(STATUS "breaksim: BREAKSIM_MPI=OFF: building without MPI ranks; the mpirun tests are skipped")
+endif()
 
 set(BREAKSIM_ASSETS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
 

@@ -1,9 +1,10 @@
-# Dependencies point one way: cli -> scene -> sim -> {model, fragmenter} -> core; render -> core.
+# Dependencies point one way: cli -> {scene, parallel} -> sim -> {model, fragmenter} -> core; render -> core.
 # Each module has its own CMakeLists.txt; third-party engine libraries are linked PRIVATE.
 add_subdirectory(core)
 add_subdirectory(model)
 add_subdirectory(fragmenter)
 add_subdirectory(sim)
+add_subdirectory(parallel)
 add_subdirectory(scene)
 add_subdirectory(render)
 add_subdirectory(report)

@@ -1,5 +1,5 @@
 add_executable(breaksim main.cpp cmd_model.cpp cmd_drop.cpp drop_report.cpp cmd_fragment.cpp cmd_validate.cpp validation.cpp cmd_study.cpp drop_frames.cpp)
-target_link_libraries(breaksim PRIVATE breaksim_scene breaksim_fragmenter breaksim_report Boost::headers CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(breaksim PRIVATE breaksim_scene breaksim_parallel breaksim_fragmenter breaksim_report Boost::headers CLI11::CLI11 nlohmann_json::nlohmann_json)
 # breaksim render-demo (renderer)
 target_sources(breaksim PRIVATE cmd_render_demo.cpp)
 target_link_libraries(breaksim PRIVATE breaksim_render)

@@ -12,12 +12,13 @@
 #include "cli/cmd_render_demo.hpp"
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
+#include "parallel/ranks.hpp"
 
 #include <new>
 
-int main(int argc, char** argv) {
-  // Before any thread starts: SIGINT/SIGTERM/SIGHUP remove the staging folders of this run.
-  breaksim::install_signal_cleanup();
+namespace {
+
+int run_command(int argc, char** argv) {
   CLI::App app{"breaksim: particle breakage simulation with the Tavares model"};
   app.require_subcommand(1);
   int exit_code = 0;
@@ -61,4 +62,22 @@ int main(int argc, char** argv) {
     return breaksim::cli::kExitInternal;
   }
   return exit_code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Before any thread starts: SIGINT/SIGTERM/SIGHUP remove the staging folders of this run.
+  breaksim::install_signal_cleanup();
+  // Under mpirun: rank 0 runs the command and the other ranks run its lanes (src/parallel);
+  // they never parse the options, print or write. Without mpirun: nothing changes.
+  breaksim::parallel::Session ranks(argc, argv);
+  if (!ranks.startup_error().empty()) {
+    if (ranks.rank() == 0) std::cerr << "breaksim: " << ranks.startup_error() << "\n";
+    return breaksim::cli::kExitEnvironment;
+  }
+  if (ranks.worker()) return ranks.serve();
+  const int code = run_command(argc, argv);
+  ranks.finish();
+  return code;
 }

@@ -136,6 +136,26 @@ DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<Con
   return out;
 }
 
+namespace {
+LaneExecutor* g_executor = nullptr;
+}  // namespace
+
+void set_lane_executor(LaneExecutor* executor) { g_executor = executor; }
+
+LaneOutput run_timed_lane(const std::vector<DropSpec>& specs, const LaneJob& job,
+                          std::chrono::steady_clock::time_point t0) {
+  using SteadyClock = std::chrono::steady_clock;
+  const DropSpec& spec = specs[job.spec];
+  LaneOutput x;
+  x.t_start = std::chrono::duration<double>(SteadyClock::now() - t0).count();
+  const double cpu0 = thread_cpu_seconds();
+  x.particle = run_drop_lane(spec, job.lane, &x.events, spec.snapshot_interval > 0 ? &x.snapshots : nullptr, &x.timing,
+                             &x.energy_created, &x.max_mass_error);
+  x.t_end = std::chrono::duration<double>(SteadyClock::now() - t0).count();
+  x.cpu_seconds = thread_cpu_seconds() - cpu0;
+  return x;
+}
+
 std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int threads,
                                   const std::function<void(int, int)>& progress) {
   int total = 0;
@@ -145,95 +165,92 @@ std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int thread
     if (!(spec.size > 0)) throw InputError("size: must be positive");
     total += spec.count;
   }
+  const int threads_asked = threads;
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   threads = std::max(1, std::min(threads, total));
   using SteadyClock = std::chrono::steady_clock;
   const auto t0 = SteadyClock::now();
   // One queue of (spec, lane) jobs over every spec: no barrier between specs.
-  std::vector<std::pair<size_t, int>> jobs;
+  std::vector<LaneJob> jobs;
   jobs.reserve(static_cast<size_t>(total));
   for (size_t k = 0; k < specs.size(); ++k)
-    for (int i = 0; i < specs[k].count; ++i) jobs.emplace_back(k, i);
+    for (int i = 0; i < specs[k].count; ++i) jobs.push_back({k, i});
+  std::vector<LaneOutput> outputs(jobs.size());
+  if (g_executor) {
+    g_executor->run(specs, jobs, threads_asked, t0, outputs, progress);
+  } else {
+    std::atomic<size_t> next{0};
+    std::mutex mutex;  // guards done, error and the condition variable
+    std::condition_variable cv;
+    int done = 0;
+    std::string error;
+    std::exception_ptr first_error;  // rethrown with its type (InputError: exit 2, bad_alloc, ...)
+    auto worker = [&] {
+      for (size_t j = next++; j < jobs.size(); j = next++) {
+        try {
+          outputs[j] = run_timed_lane(specs, jobs[j], t0);
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (error.empty()) {
+            error = "drop " + std::to_string(jobs[j].lane) + ": " + e.what();
+            first_error = std::current_exception();
+          }
+        }
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          ++done;
+        }
+        cv.notify_one();
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int k = 0; k < threads; ++k) pool.emplace_back(worker);
+    // The calling thread only waits: it wakes at each finished lane (or every 100 ms) to report
+    // progress, and never holds a worker back.
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      int reported = -1;
+      while (done < total) {
+        if (progress && done != reported) {
+          reported = done;
+          const int d = done;
+          lock.unlock();
+          progress(d, total);
+          lock.lock();
+        }
+        cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return done >= total || (progress && done != reported); });
+      }
+    }
+    for (auto& th : pool) th.join();
+    if (progress) progress(total, total);
+    if (first_error) {
+      try {
+        std::rethrow_exception(first_error);
+      } catch (const InputError&) {
+        throw InputError(error);
+      } catch (const std::bad_alloc&) {
+        throw;
+      } catch (...) {
+        throw std::runtime_error(error);
+      }
+    }
+  }
+
   std::vector<DropResult> results(specs.size());
-  struct LaneExtra {
-    LaneTiming timing;
-    double created = 0, mass_err = 0, t_start = 0, t_end = 0, cpu = 0;
-  };
-  std::vector<std::vector<LaneExtra>> extra(specs.size());
+  size_t j = 0;
   for (size_t k = 0; k < specs.size(); ++k) {
     const size_t n = static_cast<size_t>(specs[k].count);
     results[k].threads = threads;
     results[k].particles.resize(n);
     results[k].events.resize(n);
     if (specs[k].snapshot_interval > 0) results[k].snapshots.resize(n);
-    extra[k].resize(n);
-  }
-  std::atomic<size_t> next{0};
-  std::mutex mutex;  // guards done, error and the condition variable
-  std::condition_variable cv;
-  int done = 0;
-  std::string error;
-  std::exception_ptr first_error;  // rethrown with its type (InputError: exit 2, bad_alloc, ...)
-  auto worker = [&] {
-    for (size_t j = next++; j < jobs.size(); j = next++) {
-      const auto [k, i] = jobs[j];
-      const DropSpec& spec = specs[k];
-      const size_t li = static_cast<size_t>(i);
-      LaneExtra& x = extra[k][li];
-      try {
-        x.t_start = std::chrono::duration<double>(SteadyClock::now() - t0).count();
-        const double cpu0 = thread_cpu_seconds();
-        results[k].particles[li] =
-            run_drop_lane(spec, i, &results[k].events[li], spec.snapshot_interval > 0 ? &results[k].snapshots[li] : nullptr,
-                          &x.timing, &x.created, &x.mass_err);
-        x.t_end = std::chrono::duration<double>(SteadyClock::now() - t0).count();
-        x.cpu = thread_cpu_seconds() - cpu0;
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (error.empty()) {
-          error = "drop " + std::to_string(i) + ": " + e.what();
-          first_error = std::current_exception();
-        }
-      }
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        ++done;
-      }
-      cv.notify_one();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int k = 0; k < threads; ++k) pool.emplace_back(worker);
-  // The calling thread only waits: it wakes at each finished lane (or every 100 ms) to report
-  // progress, and never holds a worker back.
-  {
-    std::unique_lock<std::mutex> lock(mutex);
-    int reported = -1;
-    while (done < total) {
-      if (progress && done != reported) {
-        reported = done;
-        const int d = done;
-        lock.unlock();
-        progress(d, total);
-        lock.lock();
-      }
-      cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return done >= total || (progress && done != reported); });
+    for (size_t i = 0; i < n; ++i, ++j) {
+      results[k].particles[i] = std::move(outputs[j].particle);
+      results[k].events[i] = std::move(outputs[j].events);
+      if (specs[k].snapshot_interval > 0) results[k].snapshots[i] = std::move(outputs[j].snapshots);
     }
   }
-  for (auto& th : pool) th.join();
-  if (progress) progress(total, total);
-  if (first_error) {
-    try {
-      std::rethrow_exception(first_error);
-    } catch (const InputError&) {
-      throw InputError(error);
-    } catch (const std::bad_alloc&) {
-      throw;
-    } catch (...) {
-      throw std::runtime_error(error);
-    }
-  }
-
+  j = 0;
   for (size_t k = 0; k < specs.size(); ++k) {
     const DropSpec& spec = specs[k];
     DropResult& r = results[k];
@@ -241,13 +258,13 @@ std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int thread
     double first = INFINITY, last = 0;
     for (size_t i = 0; i < r.particles.size(); ++i) {
       const DropParticle& p = r.particles[i];
-      const LaneExtra& x = extra[k][i];
+      const LaneOutput& x = outputs[j++];
       r.initial_mass += p.mass;
       for (double m : p.progeny_masses) r.body_mass += m;
       for (double m : p.fines_masses) r.fines_mass += m;
       r.steps += p.steps;
-      r.kinetic_energy_created += x.created;
-      r.max_mass_error_relative = std::max(r.max_mass_error_relative, x.mass_err);
+      r.kinetic_energy_created += x.energy_created;
+      r.max_mass_error_relative = std::max(r.max_mass_error_relative, x.max_mass_error);
       r.timing.bullet += x.timing.bullet;
       r.timing.breakage += x.timing.breakage;
       r.timing.fragmenter += x.timing.fragmenter;
@@ -257,7 +274,7 @@ std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int thread
       r.timing.pairs_skipped += x.timing.pairs_skipped;
       r.timing.pairs_probed += x.timing.pairs_probed;
       r.lane_seconds += x.t_end - x.t_start;
-      r.lane_cpu_seconds += x.cpu;
+      r.lane_cpu_seconds += x.cpu_seconds;
       first = std::min(first, x.t_start);
       last = std::max(last, x.t_end);
       r.max_bodies = std::max(r.max_bodies, p.max_bodies);

@@ -1,6 +1,8 @@
 #pragma once
 /// \file Drop tests: N particles, each in its own lane (Bullet world), dropped on the anvil.
 /// Lanes run in parallel, one world per thread; results do not depend on the thread count.
+#include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -91,6 +93,47 @@ struct DropResult {
   int total_bodies_end = 0;
   int threads = 1;
 };
+
+/// One lane of a run_drops queue: lane `lane` of `specs[spec]`.
+struct LaneJob {
+  std::size_t spec = 0;
+  int lane = 0;
+};
+
+/// Everything run_drops gathers from one lane.
+struct LaneOutput {
+  DropParticle particle;
+  std::vector<ContactEvent> events;
+  std::vector<LaneSnapshot> snapshots;  ///< empty unless the spec asks for snapshots
+  LaneTiming timing;                    ///< (unit: s of CPU)
+  double energy_created = 0;            ///< by integration and replacement (unit: J)
+  double max_mass_error = 0;            ///< largest relative mass error after any step
+  double t_start = 0, t_end = 0;        ///< wall clock from the start of the run (unit: s)
+  double cpu_seconds = 0;               ///< thread CPU time of the lane (unit: s)
+};
+
+/// Runs lane `job` of `specs` and times it from `t0` (wall) and by the thread's CPU clock.
+LaneOutput run_timed_lane(const std::vector<DropSpec>& specs, const LaneJob& job,
+                          std::chrono::steady_clock::time_point t0);
+
+/// Runs the lanes of a run_drops call somewhere else than on this process's threads (e.g. on
+/// MPI ranks: src/parallel). Results must be those of run_timed_lane, whoever runs them.
+class LaneExecutor {
+public:
+  virtual ~LaneExecutor() = default;
+  /// Runs every job; `outputs[j]` (sized by the caller) receives job j's output, with
+  /// t_start/t_end on this process's clock from `t0`. `threads` is the caller's thread count
+  /// (0 = all cores). `progress(done, total)` is called from the calling thread; may be empty.
+  /// Throws as run_drops does when a lane fails (InputError, bad_alloc, runtime_error), with
+  /// the message "drop <lane>: <what>".
+  virtual void run(const std::vector<DropSpec>& specs, const std::vector<LaneJob>& jobs, int threads,
+                   std::chrono::steady_clock::time_point t0, std::vector<LaneOutput>& outputs,
+                   const std::function<void(int, int)>& progress) = 0;
+};
+
+/// Makes run_drops hand its lanes to `executor` (not owned; nullptr = this process's threads,
+/// the default). Not thread-safe: set it before any run starts.
+void set_lane_executor(LaneExecutor* executor);
 
 /// Runs the drops on `threads` threads (0 = all cores). `progress(done, total)` is called
 /// from the calling thread when lanes finish (at most one call per finished lane; may be
