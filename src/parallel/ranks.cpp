@@ -258,7 +258,7 @@ public:
 
     std::vector<int> lanes(static_cast<std::size_t>(size_), 0);
     std::vector<double> lane_seconds(static_cast<std::size_t>(size_), 0.0);
-    double gather_seconds = 0, received_bytes = 0, largest_message = 0;
+    double gather_seconds = 0, received_bytes = 0, largest_message = 0, longest_lane = 0;
     int ready = 0;
     std::size_t completed = 0, expected = total;
     char kind = 0;
@@ -308,6 +308,7 @@ public:
           o.t_start = o.t_end - seconds;
           ++lanes[static_cast<std::size_t>(r)];
           lane_seconds[static_cast<std::size_t>(r)] += seconds;
+          longest_lane = std::max(longest_lane, seconds);
           outputs.at(j) = std::move(o);
           ++completed;
           send_job(r);
@@ -327,6 +328,7 @@ public:
         } else {
           ++lanes[0];
           lane_seconds[0] += d.output.t_end - d.output.t_start;
+          longest_lane = std::max(longest_lane, d.output.t_end - d.output.t_start);
           outputs[d.job] = std::move(d.output);
         }
       }
@@ -346,6 +348,7 @@ public:
                                 {"largest_message_bytes", largest_message},
                                 {"lanes_per_rank", lanes},
                                 {"lane_seconds_per_rank", lane_seconds},
+                                {"longest_lane_seconds", longest_lane},
                                 {"load_balance", mean > 0 ? busiest / mean : 1.0}};
       std::cerr << "breaksim-mpi-stats " << j.dump() << "\n";
     }
