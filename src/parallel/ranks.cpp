@@ -257,7 +257,7 @@ public:
     for (std::size_t j : order) pool.push(j, jobs[j]);
 
     std::vector<int> lanes(static_cast<std::size_t>(size_), 0);
-    std::vector<double> lane_seconds(static_cast<std::size_t>(size_), 0.0);
+    std::vector<double> lane_seconds(static_cast<std::size_t>(size_), 0.0), lane_cpu(lane_seconds);
     double gather_seconds = 0, received_bytes = 0, largest_message = 0, longest_lane = 0;
     int ready = 0;
     std::size_t completed = 0, expected = total;
@@ -309,6 +309,7 @@ public:
           ++lanes[static_cast<std::size_t>(r)];
           lane_seconds[static_cast<std::size_t>(r)] += seconds;
           longest_lane = std::max(longest_lane, seconds);
+          lane_cpu[static_cast<std::size_t>(r)] += o.cpu_seconds;
           outputs.at(j) = std::move(o);
           ++completed;
           send_job(r);
@@ -329,6 +330,7 @@ public:
           ++lanes[0];
           lane_seconds[0] += d.output.t_end - d.output.t_start;
           longest_lane = std::max(longest_lane, d.output.t_end - d.output.t_start);
+          lane_cpu[0] += d.output.cpu_seconds;
           outputs[d.job] = std::move(d.output);
         }
       }
@@ -348,6 +350,7 @@ public:
                                 {"largest_message_bytes", largest_message},
                                 {"lanes_per_rank", lanes},
                                 {"lane_seconds_per_rank", lane_seconds},
+                                {"lane_cpu_seconds_per_rank", lane_cpu},
                                 {"longest_lane_seconds", longest_lane},
                                 {"load_balance", mean > 0 ? busiest / mean : 1.0}};
       std::cerr << "breaksim-mpi-stats " << j.dump() << "\n";
