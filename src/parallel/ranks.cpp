@@ -21,6 +21,8 @@
 #include <numeric>
 #include <thread>
 #include <utility>
+
+#include <time.h>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -82,6 +84,12 @@ enum Tag : int {
 };
 
 using SteadyClock = std::chrono::steady_clock;
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 int resolve_threads(int threads, std::size_t jobs) {
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -258,7 +266,7 @@ public:
 
     std::vector<int> lanes(static_cast<std::size_t>(size_), 0);
     std::vector<double> lane_seconds(static_cast<std::size_t>(size_), 0.0), lane_cpu(lane_seconds);
-    double gather_seconds = 0, received_bytes = 0, largest_message = 0, longest_lane = 0;
+    double gather_seconds = 0, gather_cpu_seconds = 0, received_bytes = 0, largest_message = 0, longest_lane = 0;
     int ready = 0;
     std::size_t completed = 0, expected = total;
     char kind = 0;
@@ -288,6 +296,7 @@ public:
         if (!flag) break;
         any = true;
         const auto g0 = SteadyClock::now();
+        const double c0 = thread_cpu_seconds();
         const int r = st.MPI_SOURCE;
         const Bytes b = receive(st);
         received_bytes += static_cast<double>(b.size());
@@ -321,6 +330,7 @@ public:
           fail(k, "drop " + std::to_string(jobs.at(j).lane) + " (rank " + std::to_string(r) + "): " + message);
         }
         gather_seconds += std::chrono::duration<double>(SteadyClock::now() - g0).count();
+        gather_cpu_seconds += thread_cpu_seconds() - c0;
       }
       for (LanePool::Done& d : pool.wait(any ? std::chrono::microseconds(0) : kPollBusy)) {
         ++completed;
@@ -346,6 +356,7 @@ public:
                                 {"lanes", total},
                                 {"wall_seconds", std::chrono::duration<double>(SteadyClock::now() - t0).count()},
                                 {"gather_seconds", gather_seconds},
+                                {"gather_cpu_seconds", gather_cpu_seconds},
                                 {"received_bytes", received_bytes},
                                 {"largest_message_bytes", largest_message},
                                 {"lanes_per_rank", lanes},
