@@ -6,3 +6,7 @@ target_compile_definitions(bench_fragmenter PRIVATE BREAKSIM_ASSETS_DIR="${BREAK
 # Renderer (src/render): ./build/bench/bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE breaksim_render benchmark::benchmark)
+
+# MPI messages (src/parallel/codec): ./build/bench/bench_codec --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+add_executable(bench_codec bench_codec.cpp)
+target_link_libraries(bench_codec PRIVATE breaksim_parallel breaksim_scene benchmark::benchmark)
