@@ -7,6 +7,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <csignal>
@@ -78,12 +79,18 @@ enum Tag : int {
   kTagSpecs = 1,   // rank 0 -> worker: the specs of a run (codec encode_specs)
   kTagReady = 2,   // worker -> rank 0: int, the worker's thread count for the run
   kTagJob = 3,     // rank 0 -> worker: 3 x int64 (job index, spec, lane)
-  kTagResult = 4,  // worker -> rank 0: codec encode_lane
+  kTagResult = 4,  // worker -> rank 0: ResultHeader, then codec encode_lane
   kTagError = 5,   // worker -> rank 0: codec encode_error
   kTagStop = 6,    // rank 0 -> worker: no payload
 };
 
 using SteadyClock = std::chrono::steady_clock;
+
+// What rank 0 needs of a lane output while the run goes on; the rest is decoded at the end.
+struct ResultHeader {
+  std::int64_t job = 0;
+  double seconds = 0, cpu_seconds = 0;  // the lane's wall and CPU time (unit: s)
+};
 
 double thread_cpu_seconds() {
   timespec ts{};
@@ -266,6 +273,10 @@ public:
 
     std::vector<int> lanes(static_cast<std::size_t>(size_), 0);
     std::vector<double> lane_seconds(static_cast<std::size_t>(size_), 0.0), lane_cpu(lane_seconds);
+    // The outputs of other ranks, kept as received and decoded after the last lane on every
+    // thread: rank 0's one MPI thread only receives and hands out lanes while the run goes on.
+    std::vector<Bytes> received(total);
+    std::vector<double> arrived(total, 0.0);
     double gather_seconds = 0, gather_cpu_seconds = 0, received_bytes = 0, largest_message = 0, longest_lane = 0;
     int ready = 0;
     std::size_t completed = 0, expected = total;
@@ -298,7 +309,7 @@ public:
         const auto g0 = SteadyClock::now();
         const double c0 = thread_cpu_seconds();
         const int r = st.MPI_SOURCE;
-        const Bytes b = receive(st);
+        Bytes b = receive(st);
         received_bytes += static_cast<double>(b.size());
         largest_message = std::max(largest_message, static_cast<double>(b.size()));
         if (st.MPI_TAG == kTagReady) {
@@ -309,18 +320,21 @@ public:
           for (int k = 0; k < 2 * worker_threads && send_job(r); ++k) {
           }
         } else if (st.MPI_TAG == kTagResult) {
-          sim::LaneOutput o;
-          const std::size_t j = decode_lane(b, o);
-          // On this clock: the lane ended when its output arrived.
-          const double seconds = o.t_end - o.t_start;
-          o.t_end = std::chrono::duration<double>(SteadyClock::now() - t0).count();
-          o.t_start = o.t_end - seconds;
-          ++lanes[static_cast<std::size_t>(r)];
-          lane_seconds[static_cast<std::size_t>(r)] += seconds;
-          longest_lane = std::max(longest_lane, seconds);
-          lane_cpu[static_cast<std::size_t>(r)] += o.cpu_seconds;
-          outputs.at(j) = std::move(o);
+          ResultHeader h;
+          if (b.size() >= sizeof h) std::memcpy(&h, b.data(), sizeof h);
+          const std::size_t j = static_cast<std::size_t>(h.job);
           ++completed;
+          if (b.size() < sizeof h || h.job < 0 || j >= total || !received[j].empty()) {
+            fail('e', "MPI message from rank " + std::to_string(r) + ": not a lane output of this run");
+            continue;
+          }
+          // On this clock: the lane ended when its output arrived.
+          arrived[j] = std::chrono::duration<double>(SteadyClock::now() - t0).count();
+          received[j] = std::move(b);
+          ++lanes[static_cast<std::size_t>(r)];
+          lane_seconds[static_cast<std::size_t>(r)] += h.seconds;
+          longest_lane = std::max(longest_lane, h.seconds);
+          lane_cpu[static_cast<std::size_t>(r)] += h.cpu_seconds;
           send_job(r);
         } else if (st.MPI_TAG == kTagError) {
           char k = 'e';
@@ -349,6 +363,9 @@ public:
         progress(static_cast<int>(completed), static_cast<int>(total));
       }
     }
+    const auto d0 = SteadyClock::now();
+    if (kind == 0) decode_all(received, arrived, threads, outputs);
+    const double decode_seconds = std::chrono::duration<double>(SteadyClock::now() - d0).count();
     if (std::getenv("BREAKSIM_MPI_STATS")) {
       const double mean = std::accumulate(lane_seconds.begin(), lane_seconds.end(), 0.0) / size_;
       const double busiest = *std::max_element(lane_seconds.begin(), lane_seconds.end());
@@ -357,6 +374,7 @@ public:
                                 {"wall_seconds", std::chrono::duration<double>(SteadyClock::now() - t0).count()},
                                 {"gather_seconds", gather_seconds},
                                 {"gather_cpu_seconds", gather_cpu_seconds},
+                                {"decode_seconds", decode_seconds},
                                 {"received_bytes", received_bytes},
                                 {"largest_message_bytes", largest_message},
                                 {"lanes_per_rank", lanes},
@@ -372,6 +390,39 @@ public:
   }
 
 private:
+  // Decodes the outputs received from other ranks on `threads` threads (after the run: they are
+  // free), each into its lane's slot, with its times on this clock.
+  static void decode_all(std::vector<Bytes>& received, const std::vector<double>& arrived, int threads,
+                         std::vector<sim::LaneOutput>& outputs) {
+    std::atomic<std::size_t> next{0};
+    std::mutex mutex;
+    std::exception_ptr error;
+    auto work = [&] {
+      for (std::size_t j = next++; j < received.size(); j = next++) {
+        if (received[j].empty()) continue;
+        try {
+          const Bytes body(received[j].begin() + static_cast<std::ptrdiff_t>(sizeof(ResultHeader)), received[j].end());
+          sim::LaneOutput o;
+          if (decode_lane(body, o) != j) throw std::runtime_error("MPI message: a lane output under another job");
+          const double seconds = o.t_end - o.t_start;
+          o.t_end = arrived[j];
+          o.t_start = arrived[j] - seconds;
+          outputs[j] = std::move(o);
+        } catch (const std::exception& e) {
+          // A message that does not decode is a fault of the program, not of the input.
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!error) error = std::make_exception_ptr(std::runtime_error(e.what()));
+        }
+        Bytes().swap(received[j]);
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int k = 1; k < resolve_threads(threads, received.size()); ++k) pool.emplace_back(work);
+    work();
+    for (std::thread& t : pool) t.join();
+    if (error) std::rethrow_exception(error);
+  }
+
   int size_;
 };
 
@@ -472,7 +523,12 @@ int Session::serve() {
         if (d.error) {
           send(encode_error(d.job, error_kind(d.error), error_text(d.error)), 0, kTagError);
         } else {
-          send(encode_lane(d.job, d.output), 0, kTagResult);
+          const ResultHeader h{static_cast<std::int64_t>(d.job), d.output.t_end - d.output.t_start, d.output.cpu_seconds};
+          Bytes msg(sizeof h);
+          std::memcpy(msg.data(), &h, sizeof h);
+          const Bytes body = encode_lane(d.job, d.output);
+          msg.insert(msg.end(), body.begin(), body.end());
+          send(msg, 0, kTagResult);
         }
       }
     } else if (!flag) {
