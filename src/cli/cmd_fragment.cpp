@@ -18,6 +18,9 @@
 
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
+#include "core/random.hpp"
+#include "core/statistics.hpp"
+#include "core/text.hpp"
 #include "core/units.hpp"
 #include "fragmenter/fragmenter.hpp"
 #include "model/tavares.hpp"
@@ -26,12 +29,6 @@
 
 namespace breaksim::cli {
 namespace {
-
-std::string num(double v) {
-  std::ostringstream s;
-  s << std::setprecision(10) << v;
-  return s.str();
-}
 
 struct FragmentOptions {
   std::string material = "copper_ore";
@@ -63,12 +60,12 @@ Setup make_setup(const FragmentOptions& o) {
     const double E = parse_quantity(o.energy, Dimension::SpecificEnergy, "--energy");
     const double Emax = model::emax(s.mat, s.L);
     if (!(E > 0 && E < Emax)) {
-      throw InputError("--energy: " + num(E) + " J/kg is outside (0, Emax = " + num(Emax) + " J/kg) for " + s.mat.name);
+      throw InputError("--energy: " + format_number(E) + " J/kg is outside (0, Emax = " + format_number(Emax) + " J/kg) for " + s.mat.name);
     }
     s.t10 = model::t10(s.mat, s.L, E);
   } else {
     s.t10 = parse_quantity(o.t10, Dimension::Dimensionless, "--t10");
-    if (!(s.t10 > 0 && s.t10 < 100)) throw InputError("--t10: " + num(s.t10) + " is outside (0, 100)");
+    if (!(s.t10 > 0 && s.t10 < 100)) throw InputError("--t10: " + format_number(s.t10) + " is outside (0, 100)");
   }
   const scene::LoadedShape shape = scene::load_shape(o.mesh);
   if (!shape.warning.empty()) std::cerr << "breaksim: warning: " << shape.warning << "\n";
@@ -128,7 +125,7 @@ int run_fragment(const FragmentOptions& o) {
   fragmenter::FragmenterSettings st;
   st.d_min = parse_quantity(o.d_min, Dimension::Length, "--d-min");
   if (!(st.d_min > 0)) throw InputError("--d-min: must be positive");
-  if (!(st.d_min < s.L)) throw InputError("--d-min: " + num(st.d_min) + " m must be below the parent size " + num(s.L) + " m");
+  if (!(st.d_min < s.L)) throw InputError("--d-min: " + format_number(st.d_min) + " m must be below the parent size " + format_number(s.L) + " m");
   const fragmenter::FragmentRequest rq{s.parent, s.mat.density, model::progeny_distribution(s.mat, s.L, s.t10),
                                        parse_impact(o.impact), static_cast<std::uint64_t>(o.seed)};
 
@@ -164,8 +161,8 @@ int run_fragment(const FragmentOptions& o) {
   write_file_atomic(dir.file("fragments.obj"), fragments_obj(r));
   write_file_atomic(dir.file("summary.json"), j.dump(2) + "\n");
   dir.commit();
-  std::cout << r.fragments.size() << " fragments, t10 " << num(c.t10) << " % (target " << num(c.t10_target)
-            << " %), max PSD error " << num(c.max_error) << " points, written to " << o.out << "\n";
+  std::cout << r.fragments.size() << " fragments, t10 " << format_number(c.t10) << " % (target " << format_number(c.t10_target)
+            << " %), max PSD error " << format_number(c.max_error) << " points, written to " << o.out << "\n";
   return 0;
 }
 
@@ -188,15 +185,6 @@ struct StudyOptions {
   }();
 };
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> v;
-  std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');) {
-    if (!item.empty()) v.push_back(item);
-  }
-  return v;
-}
-
 // CPU time of the calling thread (unit: ms): what a parent costs, whatever else the machine runs.
 double thread_cpu_ms() {
   timespec ts{};
@@ -207,7 +195,7 @@ double thread_cpu_ms() {
 // A point on the parent's surface in a direction drawn uniformly from the seed: where a particle
 // of random orientation touches the anvil first is, to first order, anywhere on its surface.
 Vec3 random_surface_point(const ConvexPolyhedron& p, std::uint64_t seed) {
-  std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
+  Rng rng(impact_direction_seed(seed));
   std::normal_distribution<double> g;
   Vec3 d(g(rng), g(rng), g(rng));
   d.normalize();
@@ -221,12 +209,6 @@ Vec3 random_surface_point(const ConvexPolyhedron& p, std::uint64_t seed) {
     if (cn > 1e-12) t = std::min(t, (off - n.dot(c)) / cn);
   }
   return c + t * d;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 int run_study(const StudyOptions& o) {
@@ -250,10 +232,10 @@ int run_study(const StudyOptions& o) {
     double P, E, t10;
   };
   std::vector<Case> cases;
-  for (const std::string& name : split(o.materials)) {
+  for (const std::string& name : split_list(o.materials, "--materials")) {
     const model::Material m = scene::load_material(name);
     for (double P : parse_quantity_list(o.probabilities, Dimension::Dimensionless, "--probabilities")) {
-      if (!(P > 0 && P < 1)) throw InputError("--probabilities: " + num(P) + " is outside (0, 1)");
+      if (!(P > 0 && P < 1)) throw InputError("--probabilities: " + format_number(P) + " is outside (0, 1)");
       const double E = model::energy_at_probability(m, L, P);
       cases.push_back({m, P, E, model::t10(m, L, E)});
     }
@@ -261,7 +243,7 @@ int run_study(const StudyOptions& o) {
   if (!o.extreme_t10.empty()) {
     const model::Material m = scene::load_material(o.extreme_material);
     for (double t : parse_quantity_list(o.extreme_t10, Dimension::Dimensionless, "--extreme-t10")) {
-      if (!(t > 0 && t < 100)) throw InputError("--extreme-t10: " + num(t) + " is outside (0, 100)");
+      if (!(t > 0 && t < 100)) throw InputError("--extreme-t10: " + format_number(t) + " is outside (0, 100)");
       cases.push_back({m, std::nan(""), std::nan(""), t});
     }
   }
@@ -312,22 +294,22 @@ int run_study(const StudyOptions& o) {
         worst = std::abs(mean - tgt);
         at = sieves[k] / L;
       }
-      curves << c.mat.name << "," << (std::isnan(c.P) ? std::string("") : num(c.P)) << "," << num(c.t10) << ","
+      curves << c.mat.name << "," << (std::isnan(c.P) ? std::string("") : format_number(c.P)) << "," << format_number(c.t10) << ","
              << sieves[k] << "," << sieves[k] / L << "," << tgt << "," << mean << "," << sd << "\n";
     }
     auto anchor = [&](double ratio) {
       for (size_t k = 0; k < sieves.size(); ++k) {
-        if (std::abs(sieves[k] - L / ratio) <= 1e-9 * L) return num(sum[k] / n - target.passing(sieves[k]));
+        if (std::abs(sieves[k] - L / ratio) <= 1e-9 * L) return format_number(sum[k] / n - target.passing(sieves[k]));
       }
       return std::string("");
     };
-    std::cout << c.mat.name << "," << (std::isnan(c.P) ? std::string("") : num(c.P)) << ","
-              << (std::isnan(c.E) ? std::string("") : num(c.E)) << "," << num(c.t10) << "," << o.seeds << ","
-              << num(worst) << "," << num(at) << "," << num(std::abs(t10sum / n - target.passing(0.1 * L))) << ","
+    std::cout << c.mat.name << "," << (std::isnan(c.P) ? std::string("") : format_number(c.P)) << ","
+              << (std::isnan(c.E) ? std::string("") : format_number(c.E)) << "," << format_number(c.t10) << "," << o.seeds << ","
+              << format_number(worst) << "," << format_number(at) << "," << format_number(std::abs(t10sum / n - target.passing(0.1 * L))) << ","
               << anchor(1.2) << "," << anchor(1.5) << "," << anchor(2) << "," << anchor(4) << "," << anchor(10) << ","
-              << num(spread) << "," << num(single / n) << "," << num(nfr / n) << "," << num(fines / n) << ","
-              << num(tess / n) << "," << num(equiv / n) << ","
-              << num(std::accumulate(cpu.begin(), cpu.end(), 0.0) / n) << "," << num(median(cpu)) << std::endl;
+              << format_number(spread) << "," << format_number(single / n) << "," << format_number(nfr / n) << "," << format_number(fines / n) << ","
+              << format_number(tess / n) << "," << format_number(equiv / n) << ","
+              << format_number(std::accumulate(cpu.begin(), cpu.end(), 0.0) / n) << "," << format_number(median(cpu)) << std::endl;
   }
   for (const auto& [path, text] : {std::pair{&curves_path, &curves}, std::pair{&cells_path, &cells_csv}}) {
     if (path->empty()) continue;

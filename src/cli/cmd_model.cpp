@@ -10,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "core/size_distribution.hpp"
+#include "core/text.hpp"
 #include "core/units.hpp"
 #include "model/tavares.hpp"
 #include "scene/materials.hpp"
@@ -27,12 +28,6 @@ struct ModelOptions {
   bool psd = false;
 };
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << std::setprecision(10) << v;
-  return s.str();
-}
-
 int run_model(const ModelOptions& o) {
   const model::Material mat = scene::load_material(o.material);
   const double L = parse_quantity(o.size, Dimension::Length, "--size");
@@ -41,9 +36,9 @@ int run_model(const ModelOptions& o) {
   const auto progeny = o.progeny == "gaudin" ? model::ProgenyModel::GaudinSchuhmann : model::ProgenyModel::IncompleteBeta;
   const double Emax = model::emax(mat, L);
   auto check_energy = [&](double E, const char* what) {
-    if (E < 0) throw InputError(std::string(what) + ": energy " + num(E) + " J/kg is negative");
+    if (E < 0) throw InputError(std::string(what) + ": energy " + format_number(E) + " J/kg is negative");
     if (E >= Emax) {
-      throw InputError(std::string(what) + ": energy " + num(E) + " J/kg is not below Emax = " + num(Emax) +
+      throw InputError(std::string(what) + ": energy " + format_number(E) + " J/kg is not below Emax = " + format_number(Emax) +
                        " J/kg for " + mat.name + " at this size");
     }
   };
@@ -66,7 +61,7 @@ int run_model(const ModelOptions& o) {
       std::cout << j.dump(2) << "\n";
     } else {
       std::cout << "size_m,passing_percent\n";
-      for (double s : sieves) std::cout << num(s) << "," << num(d.passing(s)) << "\n";
+      for (double s : sieves) std::cout << format_number(s) << "," << format_number(d.passing(s)) << "\n";
     }
     return 0;
   }
@@ -75,7 +70,7 @@ int run_model(const ModelOptions& o) {
   if (!o.energies.empty() && !o.probabilities.empty()) throw InputError("give --energies or --probabilities, not both");
   if (!o.probabilities.empty()) {
     for (double P : parse_quantity_list(o.probabilities, Dimension::Dimensionless, "--probabilities")) {
-      if (!(P > 0 && P < 1)) throw InputError("--probabilities: " + num(P) + " is outside (0, 1)");
+      if (!(P > 0 && P < 1)) throw InputError("--probabilities: " + format_number(P) + " is outside (0, 1)");
       Es.push_back(model::energy_at_probability(mat, L, P));
     }
   } else {
@@ -92,8 +87,8 @@ int run_model(const ModelOptions& o) {
     const double t = model::t10(mat, L, E, reading);
     const auto tn = model::tn_all(mat, t);
     if (o.format == "csv") {
-      std::cout << num(E) << "," << num(P) << "," << num(eb) << "," << num(t);
-      for (double v : tn) std::cout << "," << num(v);
+      std::cout << format_number(E) << "," << format_number(P) << "," << format_number(eb) << "," << format_number(t);
+      for (double v : tn) std::cout << "," << format_number(v);
       std::cout << "\n";
     } else {
       nlohmann::ordered_json r = {{"energy_J_per_kg", E}, {"P0", P}, {"E50b_J_per_kg", eb}, {"t10", t},

@@ -17,6 +17,7 @@
 #include "core/output_dir.hpp"
 #include "report/plot.hpp"
 #include "core/size_distribution.hpp"
+#include "core/text.hpp"
 #include "core/units.hpp"
 #include "scene/materials.hpp"
 #include "sim/drop.hpp"
@@ -92,12 +93,7 @@ Errors evaluate(const StudyOptions& o, const std::vector<model::Material>& mats,
 int run(const StudyOptions& o) {
   if (o.particles < 1 || o.energy_count < 1) throw InputError("--particles and --energy-count must be at least 1");
   std::vector<model::Material> mats;
-  std::stringstream ss(o.materials);
-  for (std::string item; std::getline(ss, item, ',');) {
-    if (item.empty()) throw InputError("--materials: malformed list '" + o.materials + "'");
-    mats.push_back(scene::load_material(item));
-  }
-  if (mats.empty()) throw InputError("--materials: give at least one material");
+  for (const std::string& item : split_list(o.materials, "--materials")) mats.push_back(scene::load_material(item));
   if (o.followup) return run_followup_study(o, mats);
   StagedDir out(o.out, "study", o.force);
 

@@ -16,6 +16,8 @@
 #include "cli/validation.hpp"
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
+#include "core/random.hpp"
+#include "core/text.hpp"
 #include "core/units.hpp"
 #include "model/tavares.hpp"
 #include "report/plot.hpp"
@@ -36,17 +38,6 @@ struct ValidateOptions {
   int max_impacts = 60;
   bool force = false, allow_long = false;
 };
-
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> v;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');) {
-    if (item.empty()) throw InputError("--materials: malformed list '" + s + "'");
-    v.push_back(item);
-  }
-  if (v.empty()) throw InputError("--materials: give at least one material");
-  return v;
-}
 
 // Progress bar on a terminal only: current material and energy, drops done, time left.
 class Progress {
@@ -232,7 +223,7 @@ int run_repeated(const ValidateOptions& o, const std::vector<model::Material>& m
       for (int i = 0; i < o.particles; ++i) {
         sim::SimSettings s = base.spec.settings;
         s.gravity = 0;  // each impact is relaunched: the flight does not matter
-        sim::Lane lane(mat, s, static_cast<std::uint64_t>(o.seed) * 7919 + static_cast<std::uint64_t>(i), true, 0.05);
+        sim::Lane lane(mat, s, repeated_impact_seed(static_cast<std::uint64_t>(o.seed), static_cast<std::uint64_t>(i)), true, 0.05);
         // The particle falls face-down so that each impact loads it with v^2/2.
         sim::InitialBody b;
         b.shape = transformed(scaled_to_sieve_size(base.spec.shape, L), Mat3::Identity(), Vec3::Zero());
@@ -310,7 +301,7 @@ int run(const ValidateOptions& o) {
   if (!o.contact_energy.empty()) base.spec.settings.contact_energy = scene::parse_contact_energy(o.contact_energy, "--contact-energy");
   std::vector<model::Material> mats;
   std::set<std::string> files;
-  for (const std::string& m : split(o.materials)) {
+  for (const std::string& m : split_list(o.materials, "--materials")) {
     mats.push_back(scene::load_material(m));
     if (!files.insert(safe_file_name(mats.back().name)).second) {
       throw InputError("--materials: two materials named '" + mats.back().name + "' (their outputs would collide)");

@@ -6,6 +6,7 @@
 
 #include "cli/drop_report.hpp"
 #include "core/hash.hpp"
+#include "core/random.hpp"
 #include "model/tavares.hpp"
 
 namespace breaksim::cli {
@@ -30,7 +31,7 @@ scene::DropScene energy_scene(const scene::DropScene& base, double energy, size_
   sc.spec.count = particles;
   Fnv1a name_hash;
   name_hash.add(base.spec.material.name);
-  sc.spec.seed = (base.spec.seed * 1000003ULL + k) ^ name_hash.h;
+  sc.spec.seed = validation_case_seed(base.spec.seed, k, name_hash.h);
   scene::ImpactChoice c;
   c.energy = energy;
   scene::apply_impact(sc, c, "validation energy");

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "core/error.hpp"
+#include "core/text.hpp"
 
 namespace breaksim {
 namespace {
@@ -69,18 +70,7 @@ double parse_quantity(std::string_view text, Dimension d, std::string_view what)
 
 std::vector<double> parse_quantity_list(std::string_view text, Dimension d, std::string_view what) {
   std::vector<double> out;
-  if (trim(text).empty()) throw InputError(std::string(what) + ": empty list");
-  size_t start = 0;
-  while (true) {
-    const size_t comma = text.find(',', start);
-    const std::string_view item = text.substr(start, comma == std::string_view::npos ? text.npos : comma - start);
-    if (trim(item).empty()) {
-      throw InputError(std::string(what) + ": malformed list '" + std::string(text) + "' (empty item)");
-    }
-    out.push_back(parse_quantity(item, d, what));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
+  for (const std::string& item : split_list(text, what)) out.push_back(parse_quantity(item, d, what));
   return out;
 }
 

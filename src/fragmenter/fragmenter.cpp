@@ -16,6 +16,8 @@
 #include <mutex>
 
 #include "core/error.hpp"
+#include "core/random.hpp"
+#include "core/text.hpp"
 
 namespace breaksim::fragmenter {
 namespace {
@@ -27,11 +29,6 @@ constexpr double kMinSeedDistance = 1e-6;
 constexpr double kSeedInset = 1e-9;
 /// Hard bound of the cell count accepted by any entry point, whatever the settings.
 constexpr int kMaxCellsHard = 200000;
-
-using Rng = std::mt19937_64;  // the standard fixes its sequence: same seed, same numbers everywhere
-
-// Uniform in (0, 1) from 53 random bits.
-double uniform01(Rng& rng) { return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53; }
 
 struct Plane {
   Vec3 n;     // outward unit normal
@@ -82,13 +79,6 @@ void polyhedron_of(voro::voronoicell_base& c, double x, double y, double z, std:
     poly.faces.emplace_back(fverts.begin() + k, fverts.begin() + k + m);
     k += m;
   }
-}
-
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
 }
 
 void check_parent(const ConvexPolyhedron& p) {
@@ -251,7 +241,7 @@ private:
 Vec3 sample_inside(const Region& u, Rng& rng, double inset, const Vec3& fallback) {
   for (int tries = 0; tries < 10000; ++tries) {
     Vec3 x;
-    for (int a = 0; a < 3; ++a) x[a] = u.lo[a] + (u.hi[a] - u.lo[a]) * uniform01(rng);
+    for (int a = 0; a < 3; ++a) x[a] = u.lo[a] + (u.hi[a] - u.lo[a]) * uniform_open01(rng);
     bool in = true;
     for (const Plane& pl : u.planes) in = in && pl.n.dot(x) <= pl.d - inset;
     if (in) return x;
@@ -742,12 +732,12 @@ double piece_length(const Quantiles& Q, const ShapeFactors& kf, double V0, doubl
 // uniform_in_piece false, at the point where its size is taken), then its size at a uniform
 // fraction theta of the extent, s = x(q + theta Delta); the last piece takes what is left.
 std::vector<PlannedFragment> plan_pieces(const Quantiles& Q, double q_end, double V0, const ShapeFactors& kf,
-                                         int max_fragments, std::mt19937_64& rng, bool uniform_in_piece,
+                                         int max_fragments, Rng& rng, bool uniform_in_piece,
                                          double q_start) {
   std::vector<PlannedFragment> out;
   double q = q_start;
   while (q < q_end * (1 - 1e-12) && static_cast<int>(out.size()) < max_fragments) {
-    const double theta = uniform01(rng);
+    const double theta = uniform_open01(rng);
     const double room = q_end - q;
     double D = piece_length(Q, kf, V0, q, uniform_in_piece ? 0.5 : theta, room);
     if (static_cast<int>(out.size()) + 1 == max_fragments) D = room;
@@ -769,7 +759,7 @@ double ShapeFactors::at(double s) const {
 }
 
 std::vector<PlannedFragment> plan_fragments(const SizeDistribution& target, double L, double V0, double d_min,
-                                            const ShapeFactors& kf, int max_fragments, std::mt19937_64& rng,
+                                            const ShapeFactors& kf, int max_fragments, Rng& rng,
                                             bool uniform_in_piece, double q_start) {
   return plan_pieces(Quantiles(target, L, d_min), 1.0 - target.passing(d_min) / 100.0, V0, kf, max_fragments, rng,
                      uniform_in_piece, q_start);
@@ -857,10 +847,10 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
   const UnitParent u = normalise(rq.parent);
   const double Lsize = u.scale;
   if (!(st.d_min < Lsize)) {
-    throw InputError("fragmenter: d_min (" + num(st.d_min) + " m) must be below the parent size (" + num(Lsize) + " m)");
+    throw InputError("fragmenter: d_min (" + format_number(st.d_min, 6) + " m) must be below the parent size (" + format_number(Lsize, 6) + " m)");
   }
   if (rq.target.passing(Lsize * (1 + 1e-6)) < 100.0 - 1e-9) {
-    throw InputError("fragmenter: the target distribution extends above the parent size (" + num(Lsize) + " m)");
+    throw InputError("fragmenter: the target distribution extends above the parent size (" + format_number(Lsize, 6) + " m)");
   }
   Vec3 impact;
   if (rq.impact_point) {
@@ -932,7 +922,7 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
         if (!feasible) D *= 0.75;
       }
       if (!feasible) break;
-      const double theta = uniform01(rng);
+      const double theta = uniform_open01(rng);
       const double want = Q.x(q_caps + theta * D);
       Cap c = cut_piece(probe, D * u.volume, want, st.cap_angle_steps);
       if (c.poly.vertices.empty() || !(c.rest.volume > 0)) break;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/geometry.hpp"
+#include "core/random.hpp"
 #include "core/size_distribution.hpp"
 
 namespace breaksim::fragmenter {
@@ -178,7 +179,7 @@ struct PlannedFragment {
 /// parent's volume at unit size, `d_min` (m); at most `max_fragments` pieces (the last takes
 /// what is left). The pieces' volumes sum to V0 (1 - P(d_min)/100).
 std::vector<PlannedFragment> plan_fragments(const SizeDistribution& target, double L, double V0, double d_min,
-                                            const ShapeFactors& shape_factor, int max_fragments, std::mt19937_64& rng,
+                                            const ShapeFactors& shape_factor, int max_fragments, Rng& rng,
                                             bool uniform_in_piece = true, double q_start = 0.0);
 
 /// Cuts the parent. Throws InputError on invalid input (non-convex or degenerate parent,

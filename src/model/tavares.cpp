@@ -4,19 +4,14 @@
 #include <boost/math/special_functions/erf.hpp>
 #include <boost/math/tools/roots.hpp>
 #include <algorithm>
-#include <cassert>
+#include "core/assert.hpp"
 #include <cmath>
 #include <vector>
 
 namespace breaksim::model {
 
-double uniform_open01(Rng& rng) {
-  const std::uint64_t bits = rng() >> 11;  // 53 bits
-  return (static_cast<double>(bits) + 0.5) * 0x1.0p-53;
-}
-
 double e50(const Material& m, double L) {
-  assert(L > 0);
+  BREAKSIM_ASSERT(L > 0);
   return m.E_inf * (1.0 + std::pow(m.d0 / L, m.phi));  // eq. 3
 }
 
@@ -32,7 +27,7 @@ double breakage_probability(const Material& m, double L, double E) {
 }
 
 double energy_at_probability(const Material& m, double L, double P) {
-  assert(P > 0 && P < 1);
+  BREAKSIM_ASSERT(P > 0 && P < 1);
   const double Emax = emax(m, L);
   // Invert eq. 1 for E*, then eq. 2 for E.
   const double Estar = e50(m, L) * std::exp(std::sqrt(2.0 * m.sigma2) * boost::math::erf_inv(2.0 * P - 1.0));
@@ -48,7 +43,7 @@ double sample_fracture_energy(const Material& m, double L, Rng& rng) {
 }
 
 double damage(double gamma, double r) {
-  assert(gamma > 0);
+  BREAKSIM_ASSERT(gamma > 0);
   if (!(r > 0)) return 0.0;
   if (r >= 1.0) return 1.0;
   const double a = 5.0 / (2.0 * gamma);
@@ -74,7 +69,7 @@ ImpactOutcome apply_impact(double gamma, double threshold, double Ek) {
 }
 
 double e50b(const Material& m, double L, double Ek, E50bReading reading) {
-  assert(Ek > 0);
+  BREAKSIM_ASSERT(Ek > 0);
   const double P = breakage_probability(m, L, Ek);
   // P0(E50b) = P0(Ek)/2: the median of the fracture energies below Ek (eq. 7, corrected).
   const double x = e50(m, L) * std::exp(std::sqrt(2.0 * m.sigma2) * boost::math::erf_inv(P - 1.0));
@@ -89,7 +84,7 @@ double t10(const Material& m, double L, double Ek, E50bReading reading) {
 }
 
 double tn(const Material& m, double t10_percent, size_t i) {
-  assert(i < kTnSizes.size());
+  BREAKSIM_ASSERT(i < kTnSizes.size());
   const double x = std::clamp(t10_percent / 100.0, 0.0, 1.0);
   return 100.0 * boost::math::ibeta(m.alpha[i], m.beta[i], x);  // eq. 9
 }

@@ -4,8 +4,8 @@
 /// sizes in m, specific energies in J/kg, t values in mass % passing.
 #include <array>
 #include <cstdint>
-#include <random>
 
+#include "core/random.hpp"
 #include "core/size_distribution.hpp"
 #include "model/material.hpp"
 
@@ -23,11 +23,10 @@ enum class ProgenyModel {
   GaudinSchuhmann,  ///< eq. 8 with exponent m = log10(100 / t10)
 };
 
-/// Random generator used for every sampled quantity. std::mt19937_64's sequence is fixed by the
-/// C++ standard, so a seed gives the same numbers on every platform.
-using Rng = std::mt19937_64;
-/// A uniform number in the open interval (0, 1) from 53 random bits of `rng`.
-double uniform_open01(Rng& rng);
+/// Random generator used for every sampled quantity (core/random.hpp: std::mt19937_64, whose
+/// sequence the C++ standard fixes) and its uniform draw in (0, 1).
+using breaksim::Rng;
+using breaksim::uniform_open01;
 
 /// E50(L) = E_inf [1 + (d0/L)^phi] (eq. 3). L: representative size (m), > 0. Returns J/kg.
 double e50(const Material& m, double L);

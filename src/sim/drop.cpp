@@ -15,6 +15,7 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/random.hpp"
 #include "core/size_distribution.hpp"
 #include "model/tavares.hpp"
 
@@ -38,7 +39,7 @@ double thread_cpu_seconds() {
 DropParticle run_drop_lane(const DropSpec& spec, int lane_index, std::vector<ContactEvent>* events_out,
                            std::vector<LaneSnapshot>* snapshots, LaneTiming* timing, double* energy_created,
                            double* max_mass_error) {
-  const std::uint64_t lane_seed = splitmix64(splitmix64(spec.seed) ^ static_cast<std::uint64_t>(lane_index));
+  const std::uint64_t lane_seed = derive_seed(spec.seed, static_cast<std::uint64_t>(lane_index));
   model::Rng rng(lane_seed);
   ConvexPolyhedron shape = scaled_to_sieve_size(spec.shape, spec.size);
   if (spec.random_orientation) {

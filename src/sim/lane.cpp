@@ -16,6 +16,7 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/random.hpp"
 #include "fragmenter/fragmenter.hpp"
 #include "model/tavares.hpp"
 #include "sim/convex_hull.hpp"
@@ -406,7 +407,7 @@ struct Lane::Impl {
 
     fragmenter::FragmentRequest req{b.cell, mat.density,
                                     model::progeny_distribution(mat, b.size_class, t10, s.progeny_model),
-                                    R.transpose() * (p - c), splitmix64(seed ^ (0x5bd1e995ULL * (b.id + 1)))};
+                                    R.transpose() * (p - c), fragment_seed(seed, static_cast<std::uint64_t>(b.id))};
     fragmenter::FragmenterSettings fs;
     fs.d_min = s.d_min;
     fs.impact_refinement = s.impact_refinement;
