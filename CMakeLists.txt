@@ -9,7 +9,22 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # Determinism: no fused multiply-add contraction, so results do not depend on the compiler's choice.
-add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
+add_compile_options(-ffp-contract=off)
+# Warnings are errors on breaksim's own code (every target here is ours: third-party libraries
+# are imported targets, whose headers CMake includes as system headers, so they do not warn).
+option(BREAKSIM_WERROR "Treat compiler warnings as errors" ON)
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+if(BREAKSIM_WERROR)
+  add_compile_options(-Werror)
+endif()
+# The sanitizer build (scripts/test.sh builds it in build-asan, with CMAKE_BUILD_TYPE=Debug):
+# AddressSanitizer and UndefinedBehaviorSanitizer, any finding aborts the test; -O1 keeps the suite
+# fast enough for CI. BREAKSIM_ASSERT (core/assert.hpp) is on, as in every build without NDEBUG.
+option(BREAKSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(BREAKSIM_SANITIZE)
+  add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(PkgConfig)
 # Fails configuration with the Debian package to install.
@@ -65,7 +80,10 @@ add_subdirectory(src)
 
 enable_testing()
 add_subdirectory(tests)
-add_subdirectory(bench)
+option(BREAKSIM_BENCH "Build the benchmarks (bench/)" ON)
+if(BREAKSIM_BENCH)
+  add_subdirectory(bench)
+endif()
 
 # Generator of the built-in meshes in assets/meshes/ (run by hand; outputs are committed).
 add_executable(make_meshes tools/make_meshes.cpp)

@@ -488,18 +488,18 @@ struct Lane::Impl {
           n = -n;
         }
         const Vec3 p = 0.5 * (from_bt(pt.getPositionWorldOnA()) + from_bt(pt.getPositionWorldOnB())) / units::kLength;
-        Touch& t = now[{a, b}];
-        t.a = a;
-        t.b = b;
+        Touch& touch = now[{a, b}];
+        touch.a = a;
+        touch.b = b;
         // The impulse-weighted centre of the patch is the point of the equivalent single
         // impact (it reproduces the solver's momentum and angular momentum change).
         const double j = pt.getAppliedImpulse();
-        t.p += p;
-        t.n += n;
-        t.pj += j * p;
-        t.nj += j * n;
-        t.j += j;
-        ++t.count;
+        touch.p += p;
+        touch.n += n;
+        touch.pj += j * p;
+        touch.nj += j * n;
+        touch.j += j;
+        ++touch.count;
       }
     }
     for (auto& [key, tc] : now) {

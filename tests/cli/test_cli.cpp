@@ -116,7 +116,7 @@ TEST(CliFragment, WritesEveryFileWithExactHeaders) {
   const std::string json = read_text(dir + "/summary.json");
   for (const char* key : {"parent_mass_kg", "fragment_mass_kg", "fines_mass_kg", "n_fragments", "t10_target", "t10",
                           "max_psd_error_points", "seconds"}) {
-    EXPECT_NE(json.find("\"" + std::string(key) + "\""), std::string::npos) << key;
+    EXPECT_NE(json.find(std::string("\"") + key + "\""), std::string::npos) << key;
   }
   // --t10 and a built-in mesh; the same seed gives the same fragments file.
   const std::string dir2 = temp_dir("fragment_t10");
