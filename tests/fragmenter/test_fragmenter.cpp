@@ -90,15 +90,52 @@ TEST(Fragmenter, VolumeAndMassAreConserved) {
   for (double s : r.fines.sizes) EXPECT_LT(s, 0.25e-3);
 }
 
+// Volume, centroid and inertia about the centroid (per unit density) of a convex polyhedron,
+// computed here independently of core/geometry: a fan of tetrahedra from the first vertex, each
+// with its closed-form second moment  int x x^T dV = V/20 (sum v_i v_i^T + s s^T), s = sum v_i.
+struct Independent {
+  double volume = 0;
+  Vec3 centroid = Vec3::Zero();
+  Mat3 inertia = Mat3::Zero();
+};
+Independent independent_properties(const ConvexPolyhedron& p) {
+  Independent r;
+  const Vec3 o = p.vertices[0];
+  Mat3 second = Mat3::Zero();  // int (x - o)(x - o)^T dV
+  Vec3 first = Vec3::Zero();   // int (x - o) dV
+  for (const auto& f : p.faces) {
+    for (size_t k = 1; k + 1 < f.size(); ++k) {
+      const Vec3 a = p.vertices[f[0]] - o, b = p.vertices[f[k]] - o, c = p.vertices[f[k + 1]] - o;
+      const double v = a.dot(b.cross(c)) / 6.0;  // signed: outward faces, CCW
+      const Vec3 s = a + b + c;
+      r.volume += v;
+      first += v * s / 4.0;
+      second += v / 20.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+    }
+  }
+  const Vec3 d = first / r.volume;  // centroid - o
+  r.centroid = o + d;
+  const Mat3 cov = second - r.volume * d * d.transpose();  // about the centroid
+  r.inertia = cov.trace() * Mat3::Identity() - cov;
+  return r;
+}
+
+TEST(Fragmenter, IndependentPropertiesOfAUnitCube) {  // the check of the check
+  const Independent c = independent_properties(scene::load_shape("cube").shape);
+  const double a = std::cbrt(c.volume);  // edge
+  EXPECT_NEAR(c.inertia(0, 0), a * a * a * a * a / 6.0, 1e-12 * c.inertia(0, 0));
+  EXPECT_NEAR(c.inertia(0, 1), 0.0, 1e-12 * c.inertia(0, 0));
+}
+
 TEST(Fragmenter, FragmentsAreConvexWithExactProperties) {
   const FragmentResult& r = median_run();
   for (const Fragment& f : r.fragments) {
     EXPECT_EQ(check_convex_polyhedron(f.cell), "");
     EXPECT_GT(f.volume, 0.0);
-    const MassProperties mp = mass_properties(f.cell);
-    EXPECT_DOUBLE_EQ(f.volume, mp.volume);
-    EXPECT_TRUE(f.centroid.isApprox(mp.centroid, 1e-12));
-    EXPECT_TRUE(f.inertia.isApprox(copper().density * mp.inertia_per_density, 1e-12));
+    const Independent ip = independent_properties(f.cell);
+    EXPECT_NEAR(f.volume, ip.volume, 1e-10 * ip.volume);
+    EXPECT_LT((f.centroid - ip.centroid).norm(), 1e-9 * kL);
+    EXPECT_TRUE(f.inertia.isApprox(copper().density * ip.inertia, 1e-9));
     EXPECT_DOUBLE_EQ(f.sieve_size, std::min(sieve_size(f.cell), r.parent_size));  // a piece is never coarser
     EXPECT_GE(f.sieve_size, 0.25e-3);
     EXPECT_TRUE(inside(request(kL, 3, 3).parent, f.centroid, 0.0));

@@ -1,2 +1,2 @@
-breaksim_test(test_render test_scene_builder.cpp test_gl_backend.cpp test_frame_writer.cpp)
+breaksim_test(test_render TIMEOUT 30 test_scene_builder.cpp test_gl_backend.cpp test_frame_writer.cpp)
 target_link_libraries(test_render PRIVATE breaksim_render)

@@ -175,18 +175,86 @@ TEST_F(PlotTest, SizeIsHonouredAndAnExistingFileIsReplaced) {
   EXPECT_EQ(entries(), 1u);
 }
 
+// Largest distance (px) of the blue pixels' mean row per column from the straight line through
+// the first and the last such column: about 0 for a straight drawn line.
+double blue_line_curvature(const Image& img) {
+  std::vector<std::pair<double, double>> pts;  // column, mean row
+  for (uint32_t x = 0; x < img.width; ++x) {
+    double rows = 0;
+    int n = 0;
+    for (uint32_t y = 0; y < img.height; ++y) {
+      const auto c = img.at(x, y);
+      if (std::abs(c[0] - kBlue[0]) <= 12 && std::abs(c[1] - kBlue[1]) <= 12 && std::abs(c[2] - kBlue[2]) <= 12) {
+        rows += y;
+        ++n;
+      }
+    }
+    if (n) pts.emplace_back(x, rows / n);
+  }
+  EXPECT_GT(pts.size(), 100u) << "no blue line drawn";
+  if (pts.size() < 2) return 1e9;
+  const auto [x0, y0] = pts.front();
+  const auto [x1, y1] = pts.back();
+  double worst = 0;
+  for (const auto& [x, y] : pts) worst = std::max(worst, std::abs(y - (y0 + (y1 - y0) * (x - x0) / (x1 - x0))));
+  return worst;
+}
+
+// One blue line y = f(x) at x from 1e-4 to 1e-1 (ten points per decade), no legend.
+Chart curve_chart(bool log_x, bool log_y, double (*f)(double)) {
+  Chart c;
+  c.title = "curve";
+  c.log_x = log_x;
+  c.log_y = log_y;
+  c.legend = LegendPosition::None;
+  Series s = series("", Series::Line, 0);
+  for (int i = 0; i <= 30; ++i) {
+    const double x = std::pow(10.0, -4.0 + 0.1 * i);
+    s.x.push_back(x);
+    s.y.push_back(f(x));
+  }
+  c.series = {s};
+  return c;
+}
+
 TEST_F(PlotTest, LogAxesWork) {
+  // The PSD chart (log x) draws both series.
   const std::string out = file("psd.png");
   write_png(psd_chart(20.0), out);
   const Image img = read_png(out);
   EXPECT_GT(count_near(img, kBlue), 200u);
   EXPECT_GT(count_near(img, kOrange), 100u);
 
-  Chart loglog = psd_chart(20.0);
-  loglog.log_y = true;
-  loglog.x_range = AxisRange{1e-5, 1e-2};
-  write_png(loglog, file("loglog.png"));
-  EXPECT_GT(count_near(read_png(file("loglog.png")), kBlue), 200u);
+  // A power law is straight on log-log axes and a logarithm on a log x axis; both are curved on
+  // linear axes (the control: the measure sees the difference).
+  auto power = [](double x) { return x * x; };
+  auto logarithm = [](double x) { return std::log10(x) + 5.0; };
+  write_png(curve_chart(true, true, power), file("loglog.png"));
+  write_png(curve_chart(false, false, power), file("linlin.png"));
+  write_png(curve_chart(true, false, logarithm), file("loglin.png"));
+  write_png(curve_chart(false, false, logarithm), file("linlin2.png"));
+  EXPECT_LT(blue_line_curvature(read_png(file("loglog.png"))), 3.0);
+  EXPECT_LT(blue_line_curvature(read_png(file("loglin.png"))), 3.0);
+  EXPECT_GT(blue_line_curvature(read_png(file("linlin.png"))), 50.0);
+  EXPECT_GT(blue_line_curvature(read_png(file("linlin2.png"))), 50.0);
+
+  // An explicit log range is honoured: the same power law over [1e-5, 1] in x covers less width.
+  Chart wide = curve_chart(true, true, power);
+  wide.x_range = AxisRange{1e-5, 1.0};
+  write_png(wide, file("wide.png"));
+  auto blue_columns = [](const Image& im) {
+    std::set<uint32_t> cols;
+    for (uint32_t y = 0; y < im.height; ++y)
+      for (uint32_t x = 0; x < im.width; ++x) {
+        const auto c = im.at(x, y);
+        if (std::abs(c[0] - kBlue[0]) <= 12 && std::abs(c[1] - kBlue[1]) <= 12 && std::abs(c[2] - kBlue[2]) <= 12)
+          cols.insert(x);
+      }
+    return cols.size();
+  };
+  const double ratio = static_cast<double>(blue_columns(read_png(file("wide.png")))) /
+                       static_cast<double>(blue_columns(read_png(file("loglog.png"))));
+  EXPECT_NEAR(ratio, 3.0 / 5.0 / (3.0 / 3.3), 0.08);  // 3 of 5 decades vs 3 of 3 padded by 5 % per side
 }
 
 TEST_F(PlotTest, PointsWithoutLabelsAndSinglePointSeries) {
@@ -328,13 +396,27 @@ TEST_F(PlotTest, GridOfFourPanelsWritesOnePng) {
 }
 
 TEST_F(PlotTest, CallsFromSeveralThreadsAreSerialised) {
-  std::vector<std::thread> threads;
+  // Each chart drawn alone first: the reference pixels.
+  std::vector<Image> reference;
   for (int t = 0; t < 3; ++t) {
-    threads.emplace_back([this, t] { write_png(psd_chart(10.0 + 10 * t), file("t" + std::to_string(t) + ".png"), 400, 300); });
+    write_png(psd_chart(10.0 + 10 * t), file("r" + std::to_string(t) + ".png"), 400, 300);
+    reference.push_back(read_png(file("r" + std::to_string(t) + ".png")));
+  }
+  EXPECT_NE(reference[0].rgb, reference[1].rgb);  // the charts differ, so a mix-up would show
+  EXPECT_NE(reference[1].rgb, reference[2].rgb);
+  // The same charts from three threads at once, twice each: every image is pixel for pixel its
+  // reference (PLplot is not thread-safe; interleaved calls would draw into each other's streams).
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 6; ++t) {
+    threads.emplace_back([this, t] { write_png(psd_chart(10.0 + 10 * (t % 3)), file("t" + std::to_string(t) + ".png"), 400, 300); });
   }
   for (auto& th : threads) th.join();
-  for (int t = 0; t < 3; ++t) EXPECT_EQ(read_png(file("t" + std::to_string(t) + ".png")).height, 300u);
-  EXPECT_EQ(entries(), 3u);
+  for (int t = 0; t < 6; ++t) {
+    const Image img = read_png(file("t" + std::to_string(t) + ".png"));
+    EXPECT_EQ(img.height, 300u);
+    EXPECT_TRUE(img.rgb == reference[static_cast<size_t>(t % 3)].rgb) << "thread " << t;
+  }
+  EXPECT_EQ(entries(), 9u);
 }
 
 // Without the pngcairo driver (simulated by pointing PLplot at an empty driver folder, in a

@@ -1,2 +1,2 @@
-breaksim_test(test_sim test_convex_hull.cpp test_closed_forms.cpp test_hard_cases.cpp test_followup.cpp)
+breaksim_test(test_sim TIMEOUT 30 test_convex_hull.cpp test_closed_forms.cpp test_hard_cases.cpp test_followup.cpp)
 target_link_libraries(test_sim PRIVATE breaksim_sim breaksim_scene)

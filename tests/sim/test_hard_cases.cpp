@@ -160,13 +160,14 @@ TEST(HardCases, RepeatedSubCriticalImpactsBreakAtThePredictedCount) {
   const double Ek = 0.5 * E0;  // each impact
   // Model prediction: apply eqs. 4-5 until an impact exceeds the threshold.
   int predicted = 0;
-  for (double En = E0;;) {
+  for (double En = E0; predicted < 1000;) {  // bounded: a model regression fails, not hangs
     ++predicted;
     const model::ImpactOutcome o = model::apply_impact(copper().gamma, En, Ek);
     if (o.broke) break;
     En = o.threshold;
   }
   ASSERT_GT(predicted, 2);
+  ASSERT_LT(predicted, 1000);
   Lane lane(copper(), s, 4);
   const double h = 2.5e-3;
   const Vec3 start(0, 0, h + 1e-5);
@@ -174,16 +175,23 @@ TEST(HardCases, RepeatedSubCriticalImpactsBreakAtThePredictedCount) {
   lane.add(box_body(Vec3::Constant(h), start, Vec3(0, 0, -v), E0));
   double last_damage = 0;
   int impacts = 0;
+  // Each wait is bounded by simulated time (one flight and rebound take about 0.1 ms at this
+  // speed), so that a regression fails the test instead of hanging it.
+  const double kMaxWait = 0.05;  // s
   while (lane.broken_count() == 0 && impacts < 50) {
     const size_t n = lane.events().size();
-    while (lane.events().size() == n) lane.step(1.0);
+    const double t_wait = lane.time();
+    while (lane.events().size() == n && lane.time() < t_wait + kMaxWait) lane.step(1.0);
+    ASSERT_GT(lane.events().size(), n) << "no impact within " << kMaxWait << " s after impact " << impacts;
     ++impacts;
     const ContactEvent& e = lane.events().back();
     EXPECT_NEAR(e.specific_energy_a, Ek, 1e-3 * Ek);
     if (lane.broken_count()) break;
     EXPECT_GT(e.damage_after_a, last_damage);
     last_damage = e.damage_after_a;
-    while (lane.bodies_in_contact() > 0) lane.step(1.0);
+    const double t_sep = lane.time();
+    while (lane.bodies_in_contact() > 0 && lane.time() < t_sep + kMaxWait) lane.step(1.0);
+    ASSERT_EQ(lane.bodies_in_contact(), 0) << "still in contact " << kMaxWait << " s after impact " << impacts;
     lane.relaunch(0, start, Vec3(0, 0, -v));
   }
   EXPECT_EQ(impacts, predicted);
