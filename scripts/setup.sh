@@ -10,7 +10,7 @@ packages=(
   libgtest-dev libbenchmark-dev libpng-dev libboost-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libplplot-dev
   plplot-driver-cairo fonts-dejavu-core
-  clang
+  clang clang-format-14
 )
 
 missing=()
