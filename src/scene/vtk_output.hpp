@@ -13,7 +13,7 @@ namespace breaksim::scene {
 Vec3 lane_offset(int lane, double spacing);
 
 /// Writes snapshots[lane][k] grouped by k into `dir` (which must exist). Files are written
-/// under temporary names and renamed. Throws InputError on write failure.
+/// under temporary names and renamed. Throws EnvironmentError on write failure.
 void write_vtk_series(const std::filesystem::path& dir, const std::vector<std::vector<sim::LaneSnapshot>>& snapshots,
                       double spacing);
 

@@ -156,8 +156,8 @@ TEST(DropScene, ImpactChoices) {
   too_high.energy = 1e9;
   expect_input_error([&] { apply_impact(sc, too_high, "here"); }, {"here"});
   EXPECT_EQ(parse_step_bound("own_size", "w"), sim::StepBound::OwnSize);
-  EXPECT_EQ(parse_contact_energy("centroid", "w"), sim::ContactEnergy::Centroid);
-  expect_input_error([&] { parse_step_bound("fast", "settings.step_bound"); }, {"settings.step_bound", "fast"});
+  EXPECT_EQ(parse_contact_energy("centroid", "w"), sim::ContactEnergy::CentroidApproach);
+  expect_input_error([&] { parse_step_bound("fast", "settings.step_bound"); }, {"settings.step_bound", "own_size"});
 }
 
 TEST(DropScene, RunLengthBound) {
@@ -213,8 +213,8 @@ TEST(VtkOutput, LaneGridAndSeriesFiles) {
   EXPECT_NE(t0.find("\n5 0 1\n"), std::string::npos);  // lane 1's first vertex: offset (5, 0, 0) + position
   // No temporary files left.
   for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos);
-  // A folder that does not exist: InputError, not a crash.
-  EXPECT_THROW(write_vtk_series(d / "missing", snaps, 5.0), InputError);
+  // A folder that does not exist: a failure of the environment (exit 3), not a crash.
+  EXPECT_THROW(write_vtk_series(d / "missing", snaps, 5.0), EnvironmentError);
   fs::remove_all(d);
 }
 
