@@ -18,6 +18,9 @@
 
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
+#include "core/random.hpp"
+#include "core/statistics.hpp"
+#include "core/text.hpp"
 #include "core/units.hpp"
 #include "fragmenter/fragmenter.hpp"
 #include "model/tavares.hpp"
@@ -28,12 +31,6 @@
 
 namespace breaksim::cli {
 namespace {
-
-std::string num(double v) {
-  std::ostringstream s;
-  s << std::setprecision(10) << v;
-  return s.str();
-}
 
 struct FragmentOptions {
   std::string material = "copper_ore";
@@ -141,8 +138,8 @@ int run_fragment(const FragmentOptions& o) {
   write_file_atomic(dir.file("fragments.obj"), fragments_obj(r));
   write_file_atomic(dir.file("summary.json"), j.dump(2) + "\n");
   dir.commit();
-  std::cout << r.fragments.size() << " fragments, t10 " << num(c.t10) << " % (target " << num(c.t10_target)
-            << " %), max PSD error " << num(c.max_error) << " points, written to " << o.out << "\n";
+  std::cout << r.fragments.size() << " fragments, t10 " << format_number(c.t10) << " % (target " << format_number(c.t10_target)
+            << " %), max PSD error " << format_number(c.max_error) << " points, written to " << o.out << "\n";
   return 0;
 }
 
@@ -165,14 +162,6 @@ struct StudyOptions {
   }();
 };
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> v;
-  std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');) {
-    if (!item.empty()) v.push_back(item);
-  }
-  return v;
-}
 
 int run_study(const StudyOptions& o) {
   const double L = parse_quantity(o.size, Dimension::Length, "--size");
@@ -191,10 +180,10 @@ int run_study(const StudyOptions& o) {
   const ConvexPolyhedron parent = scaled_to_sieve_size(shape.shape, L);
 
   std::vector<study::FragmentCase> cases;
-  for (const std::string& name : split(o.materials)) {
+  for (const std::string& name : split_list(o.materials, "--materials")) {
     const model::Material m = scene::load_material(name);
     for (double P : parse_quantity_list(o.probabilities, Dimension::Dimensionless, "--probabilities")) {
-      if (!(P > 0 && P < 1)) throw InputError("--probabilities: " + num(P) + " is outside (0, 1)");
+      if (!(P > 0 && P < 1)) throw InputError("--probabilities: " + format_number(P) + " is outside (0, 1)");
       const double E = model::energy_at_probability(m, L, P);
       cases.push_back({m, P, E, model::t10(m, L, E)});
     }
@@ -202,7 +191,7 @@ int run_study(const StudyOptions& o) {
   if (!o.extreme_t10.empty()) {
     const model::Material m = scene::load_material(o.extreme_material);
     for (double t : parse_quantity_list(o.extreme_t10, Dimension::Dimensionless, "--extreme-t10")) {
-      if (!(t > 0 && t < 100)) throw InputError("--extreme-t10: " + num(t) + " is outside (0, 100)");
+      if (!(t > 0 && t < 100)) throw InputError("--extreme-t10: " + format_number(t) + " is outside (0, 100)");
       cases.push_back({m, std::nan(""), std::nan(""), t});
     }
   }
@@ -227,21 +216,21 @@ int run_study(const StudyOptions& o) {
       cells_csv << c.material.name << "," << c.t10 << "," << f.seed << "," << f.volume_fraction << "," << f.size_over_L
                 << "," << f.planned_size_over_L << "\n";
     }
-    const std::string P = std::isnan(c.probability) ? std::string("") : num(c.probability);
+    const std::string P = std::isnan(c.probability) ? std::string("") : format_number(c.probability);
     for (size_t k = 0; k < r.sieves.size(); ++k) {
-      curves << c.material.name << "," << P << "," << num(c.t10) << "," << r.sieves[k] << "," << r.sieves[k] / L << ","
+      curves << c.material.name << "," << P << "," << format_number(c.t10) << "," << r.sieves[k] << "," << r.sieves[k] / L << ","
              << r.target[k] << "," << r.mean[k] << "," << r.spread_sd[k] << "\n";
     }
     auto anchor = [&](double ratio) {
       const std::optional<double> e = r.anchor_error(L, ratio);
-      return e ? num(*e) : std::string("");
+      return e ? format_number(*e) : std::string("");
     };
-    std::cout << c.material.name << "," << P << "," << (std::isnan(c.energy) ? std::string("") : num(c.energy)) << ","
-              << num(c.t10) << "," << o.seeds << "," << num(r.max_mean_error) << "," << num(r.at_size_over_L) << ","
-              << num(r.mean_t10_error) << "," << anchor(1.2) << "," << anchor(1.5) << "," << anchor(2) << ","
-              << anchor(4) << "," << anchor(10) << "," << num(r.max_spread_sd) << "," << num(r.mean_single_max_error)
-              << "," << num(r.mean_fragments) << "," << num(r.mean_fines_percent) << "," << num(r.mean_tessellations)
-              << "," << num(r.mean_tessellation_equivalents) << "," << num(r.mean_cpu_ms) << "," << num(r.median_cpu_ms)
+    std::cout << c.material.name << "," << P << "," << (std::isnan(c.energy) ? std::string("") : format_number(c.energy)) << ","
+              << format_number(c.t10) << "," << o.seeds << "," << format_number(r.max_mean_error) << "," << format_number(r.at_size_over_L) << ","
+              << format_number(r.mean_t10_error) << "," << anchor(1.2) << "," << anchor(1.5) << "," << anchor(2) << ","
+              << anchor(4) << "," << anchor(10) << "," << format_number(r.max_spread_sd) << "," << format_number(r.mean_single_max_error)
+              << "," << format_number(r.mean_fragments) << "," << format_number(r.mean_fines_percent) << "," << format_number(r.mean_tessellations)
+              << "," << format_number(r.mean_tessellation_equivalents) << "," << format_number(r.mean_cpu_ms) << "," << format_number(r.median_cpu_ms)
               << std::endl;
   }
   for (const auto& [path, text] : {std::pair{&curves_path, &curves}, std::pair{&cells_path, &cells_csv}}) {

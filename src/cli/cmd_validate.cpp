@@ -16,6 +16,8 @@
 #include "cli/drop_report.hpp"
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
+#include "core/random.hpp"
+#include "core/text.hpp"
 #include "core/units.hpp"
 #include "model/tavares.hpp"
 #include "report/plot.hpp"
@@ -37,17 +39,6 @@ struct ValidateOptions {
   int max_impacts = 60;
   bool force = false, allow_long = false;
 };
-
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> v;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');) {
-    if (item.empty()) throw InputError("--materials: malformed list '" + s + "'");
-    v.push_back(item);
-  }
-  if (v.empty()) throw InputError("--materials: give at least one material");
-  return v;
-}
 
 // Progress bar on a terminal only: current material and energy, drops done, time left.
 class Progress {
@@ -247,7 +238,7 @@ int run(const ValidateOptions& o) {
   const std::vector<double> given =
       o.energies.empty() ? std::vector<double>{} : parse_quantity_list(o.energies, Dimension::SpecificEnergy, "--energies");
   const study::ValidationPlan plan =
-      study::plan_validation(base, split(o.materials), given, o.energy_count, o.particles, o.follow, o.allow_long);
+      study::plan_validation(base, split_list(o.materials, "--materials"), given, o.energy_count, o.particles, o.follow, o.allow_long);
   const std::vector<model::Material>& mats = plan.materials;
   if (o.repeated) return run_repeated(o, mats, base);
   const int total = plan.total_drops;

@@ -4,18 +4,12 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "model/tavares.hpp"
 #include "scene/materials.hpp"
 #include "scene/mesh.hpp"
 
 namespace breaksim::scene {
-namespace {
-std::string num(double v) {
-  std::ostringstream s;
-  s << std::setprecision(10) << v;
-  return s.str();
-}
-}  // namespace
 
 PreparedFragment prepare_fragment(const FragmentJob& job) {
   const model::Material material = load_material(job.material);
@@ -27,20 +21,20 @@ PreparedFragment prepare_fragment(const FragmentJob& job) {
     const double E = *job.energy;
     const double Emax = model::emax(material, L);
     if (!(E > 0 && E < Emax)) {
-      throw InputError("--energy: " + num(E) + " J/kg is outside (0, Emax = " + num(Emax) + " J/kg) for " +
+      throw InputError("--energy: " + format_number(E) + " J/kg is outside (0, Emax = " + format_number(Emax) + " J/kg) for " +
                        material.name);
     }
     t10 = model::t10(material, L, E);
   } else {
     t10 = *job.t10;
-    if (!(t10 > 0 && t10 < 100)) throw InputError("--t10: " + num(t10) + " is outside (0, 100)");
+    if (!(t10 > 0 && t10 < 100)) throw InputError("--t10: " + format_number(t10) + " is outside (0, 100)");
   }
   const LoadedShape shape = load_shape(job.mesh);
   fragmenter::FragmenterSettings settings;
   settings.d_min = job.d_min;
   if (!(job.d_min > 0)) throw InputError("--d-min: must be positive");
   if (!(job.d_min < L)) {
-    throw InputError("--d-min: " + num(job.d_min) + " m must be below the parent size " + num(L) + " m");
+    throw InputError("--d-min: " + format_number(job.d_min) + " m must be below the parent size " + format_number(L) + " m");
   }
   fragmenter::FragmentRequest request{scaled_to_sieve_size(shape.shape, L), material.density,
                                       model::progeny_distribution(material, L, t10), job.impact, job.seed};

@@ -16,6 +16,7 @@
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "core/stop.hpp"
+#include "core/random.hpp"
 #include "core/size_distribution.hpp"
 #include "model/tavares.hpp"
 

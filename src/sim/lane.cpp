@@ -16,6 +16,7 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/random.hpp"
 #include "fragmenter/fragmenter.hpp"
 #include "model/tavares.hpp"
 #include "sim/convex_hull.hpp"
@@ -406,7 +407,7 @@ struct Lane::Impl {
 
     fragmenter::FragmentRequest req{b.cell, mat.density,
                                     model::progeny_distribution(mat, b.size_class, t10, s.progeny_model),
-                                    R.transpose() * (p - c), splitmix64(seed ^ (0x5bd1e995ULL * (b.id + 1)))};
+                                    R.transpose() * (p - c), fragment_seed(seed, static_cast<std::uint64_t>(b.id))};
     fragmenter::FragmenterSettings fs;
     fs.d_min = s.d_min;
     fs.impact_refinement = s.impact_refinement;
@@ -487,18 +488,18 @@ struct Lane::Impl {
           n = -n;
         }
         const Vec3 p = 0.5 * (from_bt(pt.getPositionWorldOnA()) + from_bt(pt.getPositionWorldOnB())) / units::kLength;
-        Touch& t = now[{a, b}];
-        t.a = a;
-        t.b = b;
+        Touch& touch = now[{a, b}];
+        touch.a = a;
+        touch.b = b;
         // The impulse-weighted centre of the patch is the point of the equivalent single
         // impact (it reproduces the solver's momentum and angular momentum change).
         const double j = pt.getAppliedImpulse();
-        t.p += p;
-        t.n += n;
-        t.pj += j * p;
-        t.nj += j * n;
-        t.j += j;
-        ++t.count;
+        touch.p += p;
+        touch.n += n;
+        touch.pj += j * p;
+        touch.nj += j * n;
+        touch.j += j;
+        ++touch.count;
       }
     }
     for (auto& [key, tc] : now) {

@@ -1,4 +1,6 @@
 #include "study/fragment_study.hpp"
+#include "core/statistics.hpp"
+#include "core/random.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -19,16 +21,11 @@ double thread_cpu_ms() {
   return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 }  // namespace
 
 Vec3 random_surface_point(const ConvexPolyhedron& p, std::uint64_t seed) {
-  std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
+  Rng rng(impact_direction_seed(seed));
   std::normal_distribution<double> g;
   Vec3 d(g(rng), g(rng), g(rng));
   d.normalize();

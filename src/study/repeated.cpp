@@ -1,4 +1,5 @@
 #include "study/repeated.hpp"
+#include "core/random.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -29,7 +30,7 @@ RepeatedCase run_repeated_impacts(const model::Material& mat, const sim::DropSpe
   for (int i = 0; i < particles; ++i) {
     sim::SimSettings s = base.settings;
     s.gravity = 0;  // each impact is relaunched: the flight does not matter
-    sim::Lane lane(mat, s, seed * 7919 + static_cast<std::uint64_t>(i), sim::AnvilDefinition::box(0.05));
+    sim::Lane lane(mat, s, repeated_impact_seed(seed, static_cast<std::uint64_t>(i)), sim::AnvilDefinition::box(0.05));
     // The particle falls face-down so that each impact loads it with v^2/2.
     sim::InitialBody b;
     b.shape = transformed(scaled_to_sieve_size(base.shape, L), Mat3::Identity(), Vec3::Zero());

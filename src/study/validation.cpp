@@ -1,4 +1,5 @@
 #include "study/validation.hpp"
+#include "core/random.hpp"
 
 #include <boost/math/distributions/binomial.hpp>
 #include <boost/math/distributions/normal.hpp>
@@ -36,7 +37,7 @@ scene::DropScene energy_scene(const scene::DropScene& base, double energy, size_
   sc.spec.count = particles;
   Fnv1a name_hash;
   name_hash.add(base.spec.material.name);
-  sc.spec.seed = (base.spec.seed * 1000003ULL + k) ^ name_hash.h;
+  sc.spec.seed = validation_case_seed(base.spec.seed, k, name_hash.h);
   scene::ImpactChoice c;
   c.energy = energy;
   scene::apply_impact(sc, c, "validation energy");
