@@ -19,8 +19,11 @@ if [ "${SANITIZE:-1}" = 0 ]; then
   echo "test: SANITIZE=0: the sanitizer suite was not run" >&2
 else
   if [ ! -f build-asan/CMakeCache.txt ]; then
+    # Without the Python module and MPI: an ASan-built extension cannot be loaded by a Python
+    # built without ASan, and Open MPI's runtime is not built for it; both layers are tested by
+    # the Release suite above (their own code is thin bindings and message passing).
     cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DBREAKSIM_SANITIZE=ON -DBREAKSIM_BENCH=OFF \
-      -DBREAKSIM_TIMEOUT_SCALE=6 >&2
+      -DBREAKSIM_PYTHON=OFF -DBREAKSIM_MPI=OFF -DBREAKSIM_TIMEOUT_SCALE=6 >&2
   fi
   cmake --build build-asan -j"$jobs" >&2
   # Leak detection is off for the whole suite: Mesa (OSMesa) and PLplot keep allocations alive at

@@ -225,16 +225,16 @@ namespace {
 // increasing in Ek, and continuous where the tail formula takes over.
 TEST(Tavares, E50bFiniteFarInTheLowerTail) {
   const Material m = copper();
-  const double L = 1e-3;
+  const double size = 1e-3;
   double prev = 0.0;
   for (double E : {1e-3, 0.01, 0.1, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0}) {
     for (E50bReading r : {E50bReading::Exact, E50bReading::LiteralEq7}) {
-      const double x = e50b(m, L, E, r);
+      const double x = e50b(m, size, E, r);
       EXPECT_TRUE(std::isfinite(x)) << E;
       EXPECT_GT(x, 0.0) << E;
-      EXPECT_TRUE(std::isfinite(t10(m, L, E, r))) << E;
+      EXPECT_TRUE(std::isfinite(t10(m, size, E, r))) << E;
     }
-    const double x = e50b(m, L, E);
+    const double x = e50b(m, size, E);
     EXPECT_LT(x, E) << E;  // the median of energies below Ek
     EXPECT_GT(x, prev) << E;
     prev = x;
@@ -245,9 +245,9 @@ TEST(Tavares, E50bFiniteFarInTheLowerTail) {
   double lo = 0.1, hi = 50.0;
   for (int i = 0; i < 200; ++i) {
     const double mid = std::sqrt(lo * hi);
-    (breakage_probability(m, L, mid) - 1.0 > -1.0 ? hi : lo) = mid;
+    (breakage_probability(m, size, mid) - 1.0 > -1.0 ? hi : lo) = mid;
   }
-  EXPECT_NEAR(e50b(m, L, lo) / e50b(m, L, hi), 1.0, 1e-2);
+  EXPECT_NEAR(e50b(m, size, lo) / e50b(m, size, hi), 1.0, 1e-2);
 }
 }  // namespace
 }  // namespace breaksim::model

@@ -14,7 +14,9 @@ foreach(t ${BREAKSIM_PY_TESTS})
   else()
     add_test(NAME python.${name} COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t}
              WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-    set_tests_properties(python.${name} PROPERTIES ENVIRONMENT
+    # Timeouts from the measured times (10-60 s on a loaded 2-core machine) with a margin.
+    math(EXPR py_timeout "300 * ${BREAKSIM_TIMEOUT_SCALE}")
+    set_tests_properties(python.${name} PROPERTIES TIMEOUT ${py_timeout} ENVIRONMENT
       "PYTHONPATH=${CMAKE_BINARY_DIR}/python;BREAKSIM_ASSETS=${BREAKSIM_ASSETS_DIR};BREAKSIM_CLI=$<TARGET_FILE:breaksim>;BREAKSIM_MODEL_VALUES=$<TARGET_FILE:model_values>;BREAKSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endif()
 endforeach()
