@@ -1,7 +1,9 @@
 # The Python module: breaksim/ (pure Python API) + breaksim/_breaksim (pybind11 extension),
 # assembled in ${CMAKE_BINARY_DIR}/python so that `PYTHONPATH=build/python python3` imports it.
 set(BREAKSIM_PY_DIR ${CMAKE_BINARY_DIR}/python/breaksim)
-pybind11_add_module(_breaksim module.cpp results.cpp studies.cpp)
+# NO_EXTRAS: no link-time optimisation, so the module runs the same machine code as the libraries
+# (and builds faster).
+pybind11_add_module(_breaksim NO_EXTRAS module.cpp results.cpp studies.cpp)
 target_link_libraries(_breaksim PRIVATE breaksim_study breaksim_scene breaksim_sim breaksim_fragmenter breaksim_model breaksim_core tomlplusplus::tomlplusplus)
 set_target_properties(_breaksim PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${BREAKSIM_PY_DIR})
 # Static libraries linked into a shared module must be position-independent.

@@ -11,7 +11,7 @@
 
 #include "core/error.hpp"
 #include "scene/drop_scene.hpp"
-#include "scene/toml_reader.hpp"
+#include "scene/internal/toml_reader.hpp"
 #include "scene/vtk_output.hpp"
 
 namespace breaksim::scene {
