@@ -619,15 +619,19 @@ struct Lane::Impl {
   // and a lower bound on its raw-hull distance exceeds the contact breaking threshold (Bullet
   // adds a point only below that distance). The bound is refreshed (bounding spheres, then
   // GJK) when the motion since the last refresh has used it up.
-  bool separated(const btCollisionObject* o0, const btCollisionObject* o1, btCollisionAlgorithm* alg) {
+  bool separated(btBroadphasePair& pair, const btCollisionObject* o0, const btCollisionObject* o1) {
     manifold_scratch.resizeNoInitialize(0);
-    alg->getAllContactManifolds(manifold_scratch);
+    pair.m_algorithm->getAllContactManifolds(manifold_scratch);
     if (manifold_scratch.size() != 1) return false;  // not created yet: let Bullet create it first
     const btPersistentManifold* m = manifold_scratch[0];
     const Body* A = static_cast<const Body*>(o0->getUserPointer());
     const Body* B = static_cast<const Body*>(o1->getUserPointer());
     if ((!A || !B) && anvil_mass > 0) return false;  // a moving anvil: no bound
-    PairBound& e = pair_bounds[pair_key(A ? A->id : -1, B ? B->id : -1)];
+    // The broadphase pair keeps a pointer to its entry (its user data, moved with the pair;
+    // entries are never erased and unordered_map keeps them in place), found once per pair.
+    auto*& slot = reinterpret_cast<PairBound*&>(pair.m_internalInfo1);
+    if (!slot) slot = &pair_bounds[pair_key(A ? A->id : -1, B ? B->id : -1)];
+    PairBound& e = *slot;
     if (m->getNumContacts() > 0) {
       e.distance = -1.0;
       return false;
@@ -657,7 +661,7 @@ struct Lane::Impl {
     btCollisionObjectWrapper w1(nullptr, o1->getCollisionShape(), o1, o1->getWorldTransform(), -1, -1);
     if (!pair.m_algorithm) pair.m_algorithm = d.findAlgorithm(&w0, &w1, nullptr, BT_CONTACT_POINT_ALGORITHMS);
     if (!pair.m_algorithm) return;
-    if (self->s.skip_separated_pairs && self->separated(o0, o1, pair.m_algorithm)) {
+    if (self->s.skip_separated_pairs && self->separated(pair, o0, o1)) {
       ++self->timing.pairs_skipped;
       return;
     }
@@ -721,8 +725,19 @@ struct Lane::Impl {
       items.push_back(it);
       if (!it.active || !anvil) continue;
       // The anvil fills z <= 0 (top face at z = 0): the lowest hull vertex's height bounds the gap.
-      const double U = it.speed + g_dv;
+      double U = it.speed + g_dv;
+      if (anvil_mass == 0.0) {
+        // Over the anvil's top face for the whole step (its box cannot be reached from a side):
+        // only the downward speed of the lowest point closes the gap, at most the centroid's
+        // downward speed (gravity's share in the step included) plus the spin at the radius.
+        const double h = units::length_to_sim(L_anvil), reach = b->radius + U * cap;
+        if (std::abs(it.c.x()) + reach < h && std::abs(it.c.y()) + reach < h) {
+          U = std::max(0.0, -it.v.z()) + g_dv + it.w.length() * b->radius;
+        }
+      }
       if (anvil_mass == 0.0 && it.c.z() - b->radius > U * cap) continue;  // cannot reach the anvil in a step
+      const double a = f * units::length_to_sim(b->size);
+      if (!(U > 0) || !(std::max(a / U, it.own) < dt)) continue;  // cannot limit the step, whatever its gap
       double gap = 0.0;
       if (anvil_mass == 0.0) {
         const btVector3 down = b->rb->getWorldTransform().getBasis().transpose() * btVector3(0, 0, -1);
@@ -731,7 +746,6 @@ struct Lane::Impl {
         for (int k = 0; k < b->shape->getNumPoints(); ++k) reach_down = std::max(reach_down, pts[k].dot(down));
         gap = std::max(0.0, it.c.z() - reach_down);
       }
-      const double a = f * units::length_to_sim(b->size);
       const double pair_dt = U > 0 ? std::max((gap + a) / U, it.own) : INFINITY;
       dt = std::min(dt, pair_dt);
     }
@@ -748,22 +762,31 @@ struct Lane::Impl {
         if (std::abs(dc.y()) > rr || std::abs(dc.z()) > rr) continue;  // cheap box test first
         const double sphere_gap = dc.length() - A.b->radius - B.b->radius;
         if (sphere_gap > reach) continue;  // cannot meet within max_time_step
-        double g = std::max(0.0, sphere_gap);
-        if (s.skip_separated_pairs) {
-          const auto e = pair_bounds.find(pair_key(A.b->id, B.b->id));
-          if (e != pair_bounds.end()) {
-            g = std::max(g, bound_now(e->second, {A.c, A.b->turned, A.b->radius}, {B.c, B.b->turned, B.b->radius}));
-          }
-        }
         const btVector3 dv = A.v - B.v;
         const double a = f * units::length_to_sim(std::min(A.b->size, B.b->size));
         const double dvl = dv.length();
         const double crude = dvl + A.w.length() * A.b->radius + B.w.length() * B.b->radius;
-        const double drift = dvl * cap + g + a;
-        const double tight_ab = (dv - B.w.cross(dc)).length() + (A.w - B.w).length() * A.b->radius + B.w.length() * drift;
-        const double tight_ba = (dv - A.w.cross(dc)).length() + (A.w - B.w).length() * B.b->radius + A.w.length() * drift;
-        const double U = std::min({crude, tight_ab, tight_ba});
-        const double pair_dt = U > 0 ? std::max((g + a) / U, std::min(A.own, B.own)) : INFINITY;
+        const double own = std::min(A.own, B.own);
+        auto pair_step = [&](double g) {
+          const double drift = dvl * cap + g + a;
+          const double tight_ab = (dv - B.w.cross(dc)).length() + (A.w - B.w).length() * A.b->radius + B.w.length() * drift;
+          const double tight_ba = (dv - A.w.cross(dc)).length() + (A.w - B.w).length() * B.b->radius + A.w.length() * drift;
+          const double U = std::min({crude, tight_ab, tight_ba});
+          return U > 0 ? std::max((g + a) / U, own) : INFINITY;
+        };
+        // (g + a) / U does not decrease with g (each term of U grows with a slope |w| at most its
+        // offset over a): a pair that does not limit the step with the sphere gap does not with
+        // a larger cached bound either, and its bound is not looked up.
+        const double g0 = std::max(0.0, sphere_gap);
+        double pair_dt = pair_step(g0);
+        if (!(pair_dt < dt)) continue;
+        if (s.skip_separated_pairs) {
+          const auto e = pair_bounds.find(pair_key(A.b->id, B.b->id));
+          if (e != pair_bounds.end()) {
+            const double g = bound_now(e->second, {A.c, A.b->turned, A.b->radius}, {B.c, B.b->turned, B.b->radius});
+            if (g > g0) pair_dt = pair_step(g);
+          }
+        }
         dt = std::min(dt, pair_dt);
       }
     }

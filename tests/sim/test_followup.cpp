@@ -51,6 +51,30 @@ TEST(Followup, FreeFragmentFarFromEverythingDoesNotHoldTheStepDown) {
   }
 }
 
+TEST(Followup, SlidingOverTheAnvilDoesNotHoldTheStepDown) {
+  // A 0.25 mm fragment 1 um above the anvil at 20 m/s: sliding along the top face only gravity
+  // closes its gap, so the anvil allows max_time_step; falling at the same speed, or sliding
+  // toward the anvil's edge (whose side it could reach), the step is f size / v.
+  const double edge = 0.25e-3, v = 20.0, z = 1e-6 + edge / 2;
+  struct Case {
+    Vec3 centre, velocity;
+    bool free;
+  };
+  const double half = 0.05;  // the anvil's default half size (unit: m)
+  for (const Case& c : {Case{Vec3(0, 0, z), Vec3(v, 0, 0), true}, Case{Vec3(0, 0, z), Vec3(0, 0, -v), false},
+                        Case{Vec3(half - 0.2e-3, 0, z), Vec3(v, 0, 0), false}}) {
+    SimSettings s;
+    Lane lane(copper(), s, 1);
+    lane.add(cube(edge, c.centre, c.velocity));
+    const double dt = lane.step(1.0);
+    if (c.free) {
+      EXPECT_EQ(dt, s.max_time_step);
+    } else {
+      EXPECT_LT(dt, 2.0 * s.max_motion_fraction * edge / v);
+    }
+  }
+}
+
 TEST(Followup, ApproachToTheAnvilPenetratesAtMostTheAllowance) {
   // Falling onto the anvil, the step shrinks with the gap (conservative advancement): the
   // hull never goes deeper than max_motion_fraction x size below the anvil top, at 60 m/s
