@@ -726,7 +726,7 @@ struct Lane::Impl {
       if (!it.active || !anvil) continue;
       // The anvil fills z <= 0 (top face at z = 0): the lowest hull vertex's height bounds the gap.
       double U = it.speed + g_dv;
-      if (anvil_mass == 0.0) {
+      if (anvil_mass == 0.0 && s.anvil_normal_approach) {
         // Over the anvil's top face for the whole step (its box cannot be reached from a side):
         // only the downward speed of the lowest point closes the gap, at most the centroid's
         // downward speed (gravity's share in the step included) plus the spin at the radius.

@@ -53,6 +53,12 @@ struct SimSettings {
   double max_motion_fraction = 0.01;
   /// What the step bound is measured against (see StepBound).
   StepBound step_bound = StepBound::Approach;
+  /// With StepBound::Approach, a body over the rigid anvil's top face closes its gap to the
+  /// anvil only by its downward speed (gravity's share in the step included) and its spin at
+  /// its radius, not by its full speed: fragments sliding on the anvil no longer hold the step
+  /// down. Off by default: it takes 26 % fewer steps on `drop --after 2ms`, but the follow-up
+  /// study (docs/simulation.md) then puts the default off its Pareto front.
+  bool anvil_normal_approach = false;
   /// Pairs whose cached lower bound on their hull distance (GJK distance at a reference pose
   /// minus the relative motion since) exceeds Bullet's contact breaking threshold skip the
   /// narrowphase: it could add no contact point (results identical, measured).

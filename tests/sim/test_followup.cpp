@@ -52,9 +52,10 @@ TEST(Followup, FreeFragmentFarFromEverythingDoesNotHoldTheStepDown) {
 }
 
 TEST(Followup, SlidingOverTheAnvilDoesNotHoldTheStepDown) {
-  // A 0.25 mm fragment 1 um above the anvil at 20 m/s: sliding along the top face only gravity
-  // closes its gap, so the anvil allows max_time_step; falling at the same speed, or sliding
-  // toward the anvil's edge (whose side it could reach), the step is f size / v.
+  // anvil_normal_approach: a 0.25 mm fragment 1 um above the anvil at 20 m/s: sliding along the
+  // top face only gravity closes its gap, so the anvil allows max_time_step; falling at the same
+  // speed, sliding toward the anvil's edge (whose side it could reach), or with the option off
+  // (the default), the step is about f size / v.
   const double edge = 0.25e-3, v = 20.0, z = 1e-6 + edge / 2;
   struct Case {
     Vec3 centre, velocity;
@@ -63,14 +64,17 @@ TEST(Followup, SlidingOverTheAnvilDoesNotHoldTheStepDown) {
   const double half = 0.05;  // the anvil's default half size (unit: m)
   for (const Case& c : {Case{Vec3(0, 0, z), Vec3(v, 0, 0), true}, Case{Vec3(0, 0, z), Vec3(0, 0, -v), false},
                         Case{Vec3(half - 0.2e-3, 0, z), Vec3(v, 0, 0), false}}) {
-    SimSettings s;
-    Lane lane(copper(), s, 1);
-    lane.add(cube(edge, c.centre, c.velocity));
-    const double dt = lane.step(1.0);
-    if (c.free) {
-      EXPECT_EQ(dt, s.max_time_step);
-    } else {
-      EXPECT_LT(dt, 2.0 * s.max_motion_fraction * edge / v);
+    for (bool normal : {false, true}) {
+      SimSettings s;
+      s.anvil_normal_approach = normal;
+      Lane lane(copper(), s, 1);
+      lane.add(cube(edge, c.centre, c.velocity));
+      const double dt = lane.step(1.0);
+      if (c.free && normal) {
+        EXPECT_EQ(dt, s.max_time_step);
+      } else {
+        EXPECT_LT(dt, 2.0 * s.max_motion_fraction * edge / v);
+      }
     }
   }
 }

@@ -217,9 +217,16 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // Issue 10: the step bound by what a body can reach (StepBound::Approach) takes other steps
   // after the first impact; issue 9: the second-generation fragmenter (planned pieces, plane
   // cuts, power levels) changes every cell (fragmenter alone: 0xf5788b8b79d5fb9c; step rule
-  // alone: 0xf4839d975bc9f4db). Issue 10 follow-up: over the anvil's top face only a body's
-  // downward speed (and spin) closes its gap to the anvil, so fragments sliding on it no longer
-  // bound the step by their full speed: other steps after the breakage (was 0xd69f252a6ebcaf53).
+  // alone: 0xf4839d975bc9f4db).
+  EXPECT_EQ(a.state_hash, 0xd69f252a6ebcaf53ULL) << std::hex << a.state_hash;
+}
+
+TEST(Determinism, AnvilNormalApproachHasItsOwnPinnedHash) {
+  // The option takes other (longer) steps after the breakage, the same on 1 and 2 threads.
+  DropSpec spec = small_scene(4);
+  spec.settings.anvil_normal_approach = true;
+  const DropResult a = run_drop(spec, 1);
+  EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   EXPECT_EQ(a.state_hash, 0xfa4f8eb40d0755e2ULL) << std::hex << a.state_hash;
 }
 
