@@ -223,6 +223,15 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   EXPECT_EQ(a.state_hash, 0xd69f252a6ebcaf53ULL) << std::hex << a.state_hash;
 }
 
+TEST(Determinism, AnvilNormalApproachHasItsOwnPinnedHash) {
+  // The option takes other (longer) steps after the breakage, the same on 1 and 2 threads.
+  DropSpec spec = small_scene(4);
+  spec.settings.anvil_normal_approach = true;
+  const DropResult a = run_drop(spec, 1);
+  EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
+  EXPECT_EQ(a.state_hash, 0xfa4f8eb40d0755e2ULL) << std::hex << a.state_hash;
+}
+
 TEST(Determinism, OwnSizeStepRuleReproducesThePreviousPinnedHash) {
   // The separation bound, the sweep-based release and the cached energies of ballistic bodies
   // change nothing: with the old step rule the hash of the old rule comes out (checked on the
