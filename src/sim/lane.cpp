@@ -731,8 +731,8 @@ struct Lane::Impl {
         // Over the anvil's top face for the whole step (its box cannot be reached from a side):
         // only the downward speed of the lowest point closes the gap, at most the centroid's
         // downward speed (gravity's share in the step included) plus the spin at the radius.
-        const double h = units::length_to_sim(L_anvil), reach = b->radius + U * cap;
-        if (std::abs(it.c.x()) + reach < h && std::abs(it.c.y()) + reach < h) {
+        const double h = units::length_to_sim(L_anvil), reach_full = b->radius + U * cap;
+        if (std::abs(it.c.x()) + reach_full < h && std::abs(it.c.y()) + reach_full < h) {
           U = std::max(0.0, -it.v.z()) + g_dv + it.w.length() * b->radius;
         }
       }
