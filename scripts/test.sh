@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The test command of the README and of CI (.ci/run): format check, setup (installs missing
-# packages, configures, builds build/ in Release), the Release suite with CTest, the sanitizer
+# The test command of the README and of CI (.ci/run): setup (installs missing packages,
+# configures, builds build/ in Release), the format check, the Release suite with CTest, the sanitizer
 # suite (a Debug build with AddressSanitizer and UndefinedBehaviorSanitizer in build-asan), and a
 # bounded libFuzzer run. Extra arguments go to both ctest runs (e.g. -R Tavares).
 #   SANITIZE=0  skips the sanitizer suite (said on stderr; CI never sets it)
@@ -8,8 +8,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc 2>/dev/null || echo 2)
-bash scripts/format.sh --check
 bash scripts/setup.sh
+bash scripts/format.sh --check  # after setup, which installs clang-format-14
 ctest --test-dir build --output-on-failure -j"$jobs" "$@"
 
 # The sanitizer suite: the same tests on a Debug build (-O1, BREAKSIM_ASSERT on) with ASan and
