@@ -83,16 +83,24 @@ ConvexPolyhedron uv_ellipsoid(int nlat, int nlon) {
 }
 }  // namespace
 
+// The sanitizer build runs about 10 times slower (measured: this test 40 s against 4.5 s in
+// Release on the shared machine); its time bounds are scaled, not dropped.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr double kSlowdown = 10.0;
+#else
+constexpr double kSlowdown = 1.0;
+#endif
+
 TEST(Geometry, ConvexityCheckOfA200kVertexMeshIsFast) {
   const ConvexPolyhedron p = uv_ellipsoid(448, 448);  // 200,258 vertices
   ASSERT_GT(p.vertices.size(), 200000u);
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_EQ(check_convex_polyhedron(p, 1e-6), "");
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(s, 10.0);  // faces x vertices would be 4e10 operations (minutes)
+  EXPECT_LT(s, 10.0 * kSlowdown);  // faces x vertices would be 4e10 operations (minutes)
   const auto t1 = std::chrono::steady_clock::now();
   EXPECT_GT(sieve_size(p), 0.0);
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count(), 10.0);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count(), 10.0 * kSlowdown);
   // A dent: one vertex pushed inwards (its quads are no longer planar, its edges concave).
   ConvexPolyhedron d = p;
   d.vertices[1000] *= 0.9;
