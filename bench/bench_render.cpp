@@ -100,7 +100,8 @@ BENCHMARK(BM_EncodePng)->Arg(1)->Arg(3)->Arg(6)->Unit(benchmark::kMillisecond)->
 // read-back + overlay + queueing, with PNG encoding (level 3) on the writer's thread. The writer is
 // created before the timed loop; the final wait for the last PNGs is outside it.
 void BM_FrameWriterWrite(benchmark::State& state) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("breaksim_bench_frames_" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("breaksim_bench_frames_" + std::to_string(::getpid()));
   {
     FrameWriterOptions fo;
     fo.retain_freed_memory = false;  // the allocator setting is chosen for the whole run (see README)
@@ -116,7 +117,8 @@ BENCHMARK(BM_FrameWriterWrite)->Unit(benchmark::kMillisecond)->MeasureProcessCPU
 // The same frame done synchronously on one thread (scene + draw + read-back + overlay + PNG
 // level 3 + write): the reference the background encoder is compared with.
 void BM_SynchronousFrame(benchmark::State& state) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("breaksim_bench_sync_" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("breaksim_bench_sync_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   GlRenderer r(hd().width, hd().height);
   RenderScene sc;

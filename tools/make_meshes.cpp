@@ -42,12 +42,13 @@ int main(int argc, char** argv) {
     const Vec3 d = Vec3(n(rng), n(rng), n(rng)).normalized();
     pts.push_back(u(rng) * Vec3(1.0 * d.x(), 0.78 * d.y(), 0.62 * d.z()));
   }
-  write_obj(dir + "/ore.obj", sim::convex_hull(pts), "breaksim generic ore-like particle: hull of 26 perturbed ellipsoid points, seed 20181008");
+  write_obj(dir + "/ore.obj", sim::convex_hull(pts),
+            "breaksim generic ore-like particle: hull of 26 perturbed ellipsoid points, seed 20181008");
   write_obj(dir + "/cube.obj", make_box(Vec3(0.5, 0.5, 0.5)), "breaksim cube");
   // Near-sphere: icosahedron vertices subdivided twice, projected to the unit sphere.
   const double t = (1 + std::sqrt(5.0)) / 2;
-  std::vector<Vec3> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<Vec3> v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   for (auto& x : v) x.normalize();
   for (int level = 0; level < 1; ++level) {
     const ConvexPolyhedron h = sim::convex_hull(v);

@@ -42,8 +42,7 @@ inline CLI::Validator integer_in(long long lo, long long hi) {
 
 /// Adds `--force` (replace an existing output folder that breaksim did not write).
 inline CLI::Option* add_force_flag(CLI::App* c, bool& force) {
-  return c->add_flag("--force", force,
-                     "Replace an existing output even if it is not an earlier breaksim output of this kind");
+  return c->add_flag("--force", force, "Replace an existing output even if it is not an earlier breaksim output of this kind");
 }
 
 }  // namespace breaksim::cli

@@ -164,8 +164,8 @@ int run(const DropOptions& o) {
   int broken = 0;
   for (const auto& p : r.particles) broken += p.broken;
   std::cerr << "drop: " << sc.spec.material.name << ", " << sc.spec.count << " particles at " << sc.nominal_energy
-            << " J/kg: " << broken << " broken, mass error " << r.mass_error_relative << ", " << r.wall_seconds
-            << " s wall on " << r.threads << " threads; results in " << out_dir << "\n";
+            << " J/kg: " << broken << " broken, mass error " << r.mass_error_relative << ", " << r.wall_seconds << " s wall on "
+            << r.threads << " threads; results in " << out_dir << "\n";
   return 0;
 }
 
@@ -191,12 +191,14 @@ void add_drop_command(CLI::App& app, int& exit_code) {
   c->add_option("--energy", o->energy, "Nominal specific impact energy v^2/2 (e.g. 445.3J/kg)");
   c->add_option("--velocity", o->velocity, "Impact velocity (e.g. 29.84m/s)");
   c->add_option("--height", o->height, "Drop height from rest (e.g. 45m)");
-  o->probability_opt = c->add_option("--probability", o->probability, "Impact energy at this model breakage probability, in (0, 1)");
+  o->probability_opt =
+      c->add_option("--probability", o->probability, "Impact energy at this model breakage probability, in (0, 1)");
   c->add_option("--after", o->after, "Follow the bodies this long after the first impact (e.g. 2ms)");
   c->add_option("--time-limit", o->time_limit, "Simulated time limit per drop (e.g. 20ms)");
   c->add_option("--d-min", o->d_min, "Minimum fragment size (e.g. 0.25mm)");
   path_option("--vtk", o->vtk, "Also write VTK snapshots (ParaView) into this folder");
-  o->vtk_interval_opt = c->add_option("--vtk-interval", o->vtk_interval, "Simulated time between VTK snapshots")->capture_default_str();
+  o->vtk_interval_opt =
+      c->add_option("--vtk-interval", o->vtk_interval, "Simulated time between VTK snapshots")->capture_default_str();
   path_option("--frames", o->frames, "Write PNG frames (off-screen OpenGL) into this folder");
   c->add_option("--frame-interval", o->frame_interval, "Simulated time between frames")->capture_default_str();
   c->add_option("--color-by", o->color_by, "Frame colours: parent, generation, size or energy")->capture_default_str();

@@ -57,8 +57,8 @@ std::string fragments_csv(const fragmenter::FragmentResult& r) {
   s << "id,volume_m3,mass_kg,sieve_size_m,cx_m,cy_m,cz_m,vertices\n";
   for (size_t i = 0; i < r.fragments.size(); ++i) {
     const auto& f = r.fragments[i];
-    s << i << "," << f.volume << "," << f.mass << "," << f.sieve_size << "," << f.centroid.x() << "," << f.centroid.y()
-      << "," << f.centroid.z() << "," << f.cell.vertices.size() << "\n";
+    s << i << "," << f.volume << "," << f.mass << "," << f.sieve_size << "," << f.centroid.x() << "," << f.centroid.y() << ","
+      << f.centroid.z() << "," << f.cell.vertices.size() << "\n";
   }
   return s.str();
 }
@@ -162,7 +162,6 @@ struct StudyOptions {
   }();
 };
 
-
 int run_study(const StudyOptions& o) {
   const double L = parse_quantity(o.size, Dimension::Length, "--size");
   if (!(L > 0)) throw InputError("--size: must be positive");
@@ -213,8 +212,8 @@ int run_study(const StudyOptions& o) {
   for (const study::FragmentCase& c : cases) {
     const study::FragmentCaseResult r = study::run_fragment_case(setup, c);
     for (const study::FragmentCell& f : r.cells) {
-      cells_csv << c.material.name << "," << c.t10 << "," << f.seed << "," << f.volume_fraction << "," << f.size_over_L
-                << "," << f.planned_size_over_L << "\n";
+      cells_csv << c.material.name << "," << c.t10 << "," << f.seed << "," << f.volume_fraction << "," << f.size_over_L << ","
+                << f.planned_size_over_L << "\n";
     }
     const std::string P = std::isnan(c.probability) ? std::string("") : format_number(c.probability);
     for (size_t k = 0; k < r.sieves.size(); ++k) {
@@ -226,12 +225,13 @@ int run_study(const StudyOptions& o) {
       return e ? format_number(*e) : std::string("");
     };
     std::cout << c.material.name << "," << P << "," << (std::isnan(c.energy) ? std::string("") : format_number(c.energy)) << ","
-              << format_number(c.t10) << "," << o.seeds << "," << format_number(r.max_mean_error) << "," << format_number(r.at_size_over_L) << ","
-              << format_number(r.mean_t10_error) << "," << anchor(1.2) << "," << anchor(1.5) << "," << anchor(2) << ","
-              << anchor(4) << "," << anchor(10) << "," << format_number(r.max_spread_sd) << "," << format_number(r.mean_single_max_error)
-              << "," << format_number(r.mean_fragments) << "," << format_number(r.mean_fines_percent) << "," << format_number(r.mean_tessellations)
-              << "," << format_number(r.mean_tessellation_equivalents) << "," << format_number(r.mean_cpu_ms) << "," << format_number(r.median_cpu_ms)
-              << std::endl;
+              << format_number(c.t10) << "," << o.seeds << "," << format_number(r.max_mean_error) << ","
+              << format_number(r.at_size_over_L) << "," << format_number(r.mean_t10_error) << "," << anchor(1.2) << ","
+              << anchor(1.5) << "," << anchor(2) << "," << anchor(4) << "," << anchor(10) << "," << format_number(r.max_spread_sd)
+              << "," << format_number(r.mean_single_max_error) << "," << format_number(r.mean_fragments) << ","
+              << format_number(r.mean_fines_percent) << "," << format_number(r.mean_tessellations) << ","
+              << format_number(r.mean_tessellation_equivalents) << "," << format_number(r.mean_cpu_ms) << ","
+              << format_number(r.median_cpu_ms) << std::endl;
   }
   for (const auto& [path, text] : {std::pair{&curves_path, &curves}, std::pair{&cells_path, &cells_csv}}) {
     if (path->empty()) continue;
@@ -253,7 +253,9 @@ void add_fragment_command(CLI::App& app, int& exit_code) {
   c->add_option("--mesh", o->mesh, "Parent shape: ore, cube, sphere or a mesh file (OBJ/STL/PLY)")->capture_default_str();
   c->add_option("--d-min", o->d_min, "Minimum fragment size; smaller cells go to the fines")->capture_default_str();
   c->add_option("--impact", o->impact, "Impact point x,y,z in the parent's frame (unit: m)");
-  c->add_option("--seed", o->seed, "Seed of the random generator, 0 .. 2^63-1")->check(integer_in(0, kMaxSeed))->capture_default_str();
+  c->add_option("--seed", o->seed, "Seed of the random generator, 0 .. 2^63-1")
+      ->check(integer_in(0, kMaxSeed))
+      ->capture_default_str();
   c->add_option("--out", o->out, "Output folder (written atomically)")->required();
   add_force_flag(c, o->force);
   c->callback([o, &exit_code] { exit_code = run_fragment(*o); });

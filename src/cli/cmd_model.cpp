@@ -92,16 +92,18 @@ int run_model(const ModelOptions& o) {
       for (double v : tn) std::cout << "," << format_number(v);
       std::cout << "\n";
     } else {
-      nlohmann::ordered_json r = {{"energy_J_per_kg", E}, {"P0", P}, {"E50b_J_per_kg", eb}, {"t10", t},
-                          {"E50_J_per_kg", model::e50(mat, L)}, {"Emax_J_per_kg", Emax}};
+      nlohmann::ordered_json r = {
+          {"energy_J_per_kg", E}, {"P0", P}, {"E50b_J_per_kg", eb}, {"t10", t}, {"E50_J_per_kg", model::e50(mat, L)},
+          {"Emax_J_per_kg", Emax}};
       const char* names[] = {"t1.2", "t1.5", "t2", "t4", "t25", "t50", "t75"};
       for (size_t i = 0; i < tn.size(); ++i) r[names[i]] = tn[i];
       rows.push_back(r);
     }
   }
   if (o.format == "json") {
-    nlohmann::ordered_json j = {{"material", mat.name}, {"size_m", L}, {"E50_J_per_kg", model::e50(mat, L)},
-                        {"Emax_J_per_kg", Emax}, {"e50b_reading", o.e50b}, {"rows", rows}};
+    nlohmann::ordered_json j = {
+        {"material", mat.name},   {"size_m", L}, {"E50_J_per_kg", model::e50(mat, L)}, {"Emax_J_per_kg", Emax},
+        {"e50b_reading", o.e50b}, {"rows", rows}};
     std::cout << j.dump(2) << "\n";
   }
   return 0;
@@ -118,9 +120,11 @@ void add_model_command(CLI::App& app, int& exit_code) {
   c->add_option("--probabilities", o->probabilities, "Comma-separated breakage probabilities in (0,1)");
   c->add_option("--format", o->format, "Output format")->check(CLI::IsMember({"csv", "json"}))->capture_default_str();
   c->add_option("--e50b", o->e50b, "E50b reading: exact (default) or literal eq. 7")
-      ->check(CLI::IsMember(enum_names(model::kE50bReadingNames)))->capture_default_str();
+      ->check(CLI::IsMember(enum_names(model::kE50bReadingNames)))
+      ->capture_default_str();
   c->add_option("--progeny", o->progeny, "Progeny distribution: beta (eq. 9) or gaudin (eq. 8)")
-      ->check(CLI::IsMember(enum_names(model::kProgenyModelNames)))->capture_default_str();
+      ->check(CLI::IsMember(enum_names(model::kProgenyModelNames)))
+      ->capture_default_str();
   c->add_flag("--psd", o->psd, "Print the cumulative progeny distribution at --energy on a sqrt(2) series L..L/100");
   c->add_option("--energy", o->energy, "Specific energy for --psd (J/kg)");
   c->callback([o, &exit_code] { exit_code = run_model(*o); });

@@ -72,10 +72,15 @@ int run(const StudyOptions& o) {
     const Errors& e = res[k];
     csv << '"' << grid[k].name << "\"," << grid[k].threads << "," << e.wall << "," << e.breakage_deviation << "," << e.t10_error
         << "," << e.psd_gap << "," << e.rebound << "," << e.rebound_error << "," << e.mass_error << "," << e.normalised << "\n";
-    j["configs"].push_back({{"config", grid[k].name}, {"threads", grid[k].threads}, {"wall_seconds", e.wall},
-                            {"breakage_deviation", e.breakage_deviation}, {"t10_error_points", e.t10_error},
-                            {"max_psd_gap_points", e.psd_gap}, {"rebound_energy_ratio", e.rebound},
-                            {"rebound_error", e.rebound_error}, {"mass_error_relative", e.mass_error},
+    j["configs"].push_back({{"config", grid[k].name},
+                            {"threads", grid[k].threads},
+                            {"wall_seconds", e.wall},
+                            {"breakage_deviation", e.breakage_deviation},
+                            {"t10_error_points", e.t10_error},
+                            {"max_psd_gap_points", e.psd_gap},
+                            {"rebound_energy_ratio", e.rebound},
+                            {"rebound_error", e.rebound_error},
+                            {"mass_error_relative", e.mass_error},
                             {"normalised_error", e.normalised}});
     if (grid[k].threads == 2) {
       cost.push_back(e.wall);
@@ -87,7 +92,8 @@ int run(const StudyOptions& o) {
   write_file_atomic(out.file("study.csv"), csv.str());
   write_file_atomic(out.file("study.json"), j.dump(2) + "\n");
   report::Chart c;
-  c.title = "speed against error (" + std::to_string(o.particles) + " particles x " + std::to_string(o.energy_count) + " energies x " + std::to_string(mats.size()) + " materials)";
+  c.title = "speed against error (" + std::to_string(o.particles) + " particles x " + std::to_string(o.energy_count) +
+            " energies x " + std::to_string(mats.size()) + " materials)";
   c.x_label = "wall time (s, 2 threads)";
   c.y_label = "normalised error (1 = at target)";
   c.log_y = true;
@@ -133,36 +139,55 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
   j["mode"] = "followup";
   j["after_s"] = after;
   j["particles_per_material"] = o.particles;
-  j["tolerances"] = {{"psd_points", kTolPsdPoints}, {"secondary_events_relative", kTolSecondaryEvents},
-                     {"secondary_energy_relative", kTolSecondaryEnergy}, {"rebreaks_relative_to_max_ref_4", kTolRebreaks},
-                     {"kinetic_energy_end_relative", kTolKinetic}, {"energy_created_relative", kTolCreated}};
+  j["tolerances"] = {{"psd_points", kTolPsdPoints},
+                     {"secondary_events_relative", kTolSecondaryEvents},
+                     {"secondary_energy_relative", kTolSecondaryEnergy},
+                     {"rebreaks_relative_to_max_ref_4", kTolRebreaks},
+                     {"kinetic_energy_end_relative", kTolKinetic},
+                     {"energy_created_relative", kTolCreated}};
   const FollowStats rt = study::totals(ref);
-  j["reference"] = {{"wall_seconds", rt.wall}, {"cpu_seconds", rt.cpu}, {"broken_first_impact", rt.broken_first}, {"steps", rt.steps}, {"secondary_events", rt.secondary_events},
-                    {"secondary_energy_J", rt.secondary_energy}, {"rebreaks", rt.rebreaks},
-                    {"kinetic_energy_end_J", rt.kinetic_end}, {"energy_created_J", rt.created},
+  j["reference"] = {{"wall_seconds", rt.wall},
+                    {"cpu_seconds", rt.cpu},
+                    {"broken_first_impact", rt.broken_first},
+                    {"steps", rt.steps},
+                    {"secondary_events", rt.secondary_events},
+                    {"secondary_energy_J", rt.secondary_energy},
+                    {"rebreaks", rt.rebreaks},
+                    {"kinetic_energy_end_J", rt.kinetic_end},
+                    {"energy_created_J", rt.created},
                     {"mass_error_relative", rt.mass_error}};
-  csv << "\"reference (step bound / 10)\"," << rt.wall << "," << rt.cpu << "," << rt.broken_first << "," << rt.steps << ",0," << rt.secondary_events << ",0,"
-      << rt.secondary_energy << ",0," << rt.rebreaks << ",0," << rt.kinetic_end << ",0," << rt.created << ","
-      << rt.created / rt.impact << "," << rt.mass_error << ",0\n";
+  csv << "\"reference (step bound / 10)\"," << rt.wall << "," << rt.cpu << "," << rt.broken_first << "," << rt.steps << ",0,"
+      << rt.secondary_events << ",0," << rt.secondary_energy << ",0," << rt.rebreaks << ",0," << rt.kinetic_end << ",0,"
+      << rt.created << "," << rt.created / rt.impact << "," << rt.mass_error << ",0\n";
   std::vector<double> cost, err;
   for (const FollowConfig& c : grid) {
     std::cerr << "study --followup: " << c.name << "\n";
     const std::vector<FollowStats> st = followup(mats, c.settings, after);
     const FollowErrors e = study::compare(st, ref);
     const FollowStats t = study::totals(st);
-    csv << '"' << c.name << "\"," << t.wall << "," << t.cpu << "," << t.broken_first << "," << t.steps << "," << e.psd << "," << t.secondary_events << ","
-        << e.events << "," << t.secondary_energy << "," << e.energy << "," << t.rebreaks << "," << e.rebreaks << ","
-        << t.kinetic_end << "," << e.kinetic << "," << t.created << "," << e.created << "," << t.mass_error << ","
-        << e.normalised << "\n";
-    j["configs"].push_back({{"config", c.name}, {"wall_seconds", t.wall}, {"cpu_seconds", t.cpu},
-                            {"broken_first_impact", t.broken_first}, {"steps", t.steps},
-                            {"psd_gap_points", e.psd}, {"secondary_events", t.secondary_events},
-                            {"secondary_events_error", e.events}, {"secondary_energy_J", t.secondary_energy},
-                            {"secondary_energy_error", e.energy}, {"rebreaks", t.rebreaks},
-                            {"rebreaks_error", e.rebreaks}, {"kinetic_energy_end_J", t.kinetic_end},
-                            {"kinetic_energy_error", e.kinetic}, {"energy_created_J", t.created},
-                            {"energy_created_relative", e.created}, {"mass_error_relative", t.mass_error},
-                            {"normalised_error", e.normalised}, {"within_tolerances", e.normalised <= 1.0}});
+    csv << '"' << c.name << "\"," << t.wall << "," << t.cpu << "," << t.broken_first << "," << t.steps << "," << e.psd << ","
+        << t.secondary_events << "," << e.events << "," << t.secondary_energy << "," << e.energy << "," << t.rebreaks << ","
+        << e.rebreaks << "," << t.kinetic_end << "," << e.kinetic << "," << t.created << "," << e.created << "," << t.mass_error
+        << "," << e.normalised << "\n";
+    j["configs"].push_back({{"config", c.name},
+                            {"wall_seconds", t.wall},
+                            {"cpu_seconds", t.cpu},
+                            {"broken_first_impact", t.broken_first},
+                            {"steps", t.steps},
+                            {"psd_gap_points", e.psd},
+                            {"secondary_events", t.secondary_events},
+                            {"secondary_events_error", e.events},
+                            {"secondary_energy_J", t.secondary_energy},
+                            {"secondary_energy_error", e.energy},
+                            {"rebreaks", t.rebreaks},
+                            {"rebreaks_error", e.rebreaks},
+                            {"kinetic_energy_end_J", t.kinetic_end},
+                            {"kinetic_energy_error", e.kinetic},
+                            {"energy_created_J", t.created},
+                            {"energy_created_relative", e.created},
+                            {"mass_error_relative", t.mass_error},
+                            {"normalised_error", e.normalised},
+                            {"within_tolerances", e.normalised <= 1.0}});
     cost.push_back(t.cpu);
     err.push_back(std::max(e.normalised, 1e-3));
   }
@@ -176,7 +201,8 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
   write_file_atomic(out.file("study.csv"), csv.str());
   write_file_atomic(out.file("study.json"), j.dump(2) + "\n");
   report::Chart ch;
-  ch.title = "follow-up: speed against error (" + std::to_string(o.particles) + " drops x " + std::to_string(mats.size()) + " materials, " + o.after + ")";
+  ch.title = "follow-up: speed against error (" + std::to_string(o.particles) + " drops x " + std::to_string(mats.size()) +
+             " materials, " + o.after + ")";
   ch.x_label = "CPU time of the lanes (s)";
   ch.y_label = "normalised error (1 = at tolerance)";
   ch.log_y = true;

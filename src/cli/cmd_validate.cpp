@@ -49,8 +49,8 @@ public:
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
     const double left = done > 0 ? el * (total_ - done) / done : 0;
     const int w = 30, fill = total_ > 0 ? w * done / total_ : w;
-    std::cerr << "\r[" << std::string(fill, '#') << std::string(w - fill, '.') << "] " << done << "/" << total_ << " "
-              << what << ", " << static_cast<int>(left) << " s left   " << std::flush;
+    std::cerr << "\r[" << std::string(fill, '#') << std::string(w - fill, '.') << "] " << done << "/" << total_ << " " << what
+              << ", " << static_cast<int>(left) << " s left   " << std::flush;
   }
   void finish() {
     if (tty_) std::cerr << "\n";
@@ -84,7 +84,8 @@ void write_plots(const std::filesystem::path& dir, const model::Material& mat, d
   p.y_range = report::AxisRange{0.0, 1.0};
   p.legend = report::LegendPosition::TopLeft;
   Series model{"model P0(E)", {}, {}, {}, {}, Series::Line, 0};
-  const double e_lo = res.rows.front().nominal_energy * 0.5, e_hi = std::min(res.rows.back().nominal_energy * 1.2, model::emax(mat, L) * 0.999);
+  const double e_lo = res.rows.front().nominal_energy * 0.5,
+               e_hi = std::min(res.rows.back().nominal_energy * 1.2, model::emax(mat, L) * 0.999);
   for (int k = 0; k <= 200; ++k) {
     const double e = e_lo * std::pow(e_hi / e_lo, k / 200.0);
     model.x.push_back(e);
@@ -201,8 +202,8 @@ int run_repeated(const ValidateOptions& o, const std::vector<model::Material>& m
   const auto t0 = std::chrono::steady_clock::now();
   for (const model::Material& mat : mats) {
     for (double f : fractions) {
-      const study::RepeatedCase rc = study::run_repeated_impacts(mat, base.spec, f, o.particles,
-                                                                 static_cast<std::uint64_t>(o.seed), o.max_impacts);
+      const study::RepeatedCase rc =
+          study::run_repeated_impacts(mat, base.spec, f, o.particles, static_cast<std::uint64_t>(o.seed), o.max_impacts);
       for (const study::RepeatedParticle& p : rc.rows) {
         csv << mat.name << "," << f << "," << p.index << "," << p.fracture_energy << "," << p.absorbed << ","
             << p.impacts_simulated << "," << p.impacts_model << "," << p.impacts_model_nominal << "\n";
@@ -234,11 +235,12 @@ int run(const ValidateOptions& o) {
   scene::DropScene base = o.scene.empty() ? scene::default_drop_scene() : scene::load_drop_scene(o.scene);
   base.spec.seed = static_cast<std::uint64_t>(o.seed);
   base.spec.stop_after_first_impact = !o.follow;
-  if (!o.contact_energy.empty()) base.spec.settings.contact_energy = scene::parse_contact_energy(o.contact_energy, "--contact-energy");
+  if (!o.contact_energy.empty())
+    base.spec.settings.contact_energy = scene::parse_contact_energy(o.contact_energy, "--contact-energy");
   const std::vector<double> given =
       o.energies.empty() ? std::vector<double>{} : parse_quantity_list(o.energies, Dimension::SpecificEnergy, "--energies");
-  const study::ValidationPlan plan =
-      study::plan_validation(base, split_list(o.materials, "--materials"), given, o.energy_count, o.particles, o.follow, o.allow_long);
+  const study::ValidationPlan plan = study::plan_validation(base, split_list(o.materials, "--materials"), given, o.energy_count,
+                                                            o.particles, o.follow, o.allow_long);
   const std::vector<model::Material>& mats = plan.materials;
   if (o.repeated) return run_repeated(o, mats, base);
   const int total = plan.total_drops;
@@ -246,8 +248,11 @@ int run(const ValidateOptions& o) {
   Progress bar(total);
   const auto t0 = std::chrono::steady_clock::now();
   nlohmann::ordered_json j;
-  j["setup"] = {{"size_m", base.spec.size}, {"shape", base.shape_name}, {"particles", o.particles},
-                {"seed", o.seed}, {"progeny_collected", o.follow ? "after the bodies come to rest" : "right after the first impact"}};
+  j["setup"] = {{"size_m", base.spec.size},
+                {"shape", base.shape_name},
+                {"particles", o.particles},
+                {"seed", o.seed},
+                {"progeny_collected", o.follow ? "after the bodies come to rest" : "right after the first impact"}};
   int inside = 0, rows_total = 0, t10_ok = 0, psd_ok = 0, psd_consistent = 0;
   double pooled_gap_max = 0;
   // Every material and energy in one queue of drops: no barrier between energies.
@@ -288,9 +293,11 @@ int run(const ValidateOptions& o) {
   j["settings"] = settings_json(base.spec.settings);
   write_file_atomic(out.file("summary.json"), j.dump(2) + "\n");
   out.commit();
-  std::cerr << "validate: " << inside << "/" << rows_total << " energies with the model inside the 95 % interval, t10 within 0.5 points at "
-            << t10_ok << ", PSD within 2 points at " << psd_ok << " (within max(2 points, 1.96 standard errors) at "
-            << psd_consistent << "; pooled over the energies within " << pooled_gap_max << " points); " << wall << " s wall; results in " << o.out << "\n";
+  std::cerr << "validate: " << inside << "/" << rows_total
+            << " energies with the model inside the 95 % interval, t10 within 0.5 points at " << t10_ok
+            << ", PSD within 2 points at " << psd_ok << " (within max(2 points, 1.96 standard errors) at " << psd_consistent
+            << "; pooled over the energies within " << pooled_gap_max << " points); " << wall << " s wall; results in " << o.out
+            << "\n";
   return 0;
 }
 
@@ -302,7 +309,8 @@ void add_validate_command(CLI::App& app, int& exit_code) {
   c->add_option("--materials", o->materials, "Comma-separated materials")->capture_default_str();
   c->add_option("--energies", o->energies, "Comma-separated nominal energies (J/kg) instead of the 16 of the paper");
   c->add_option("--energy-count", o->energy_count, "Number of energies spanning P0 = 0.1 % .. 99.99 %")
-      ->check(integer_in(1, 1000))->capture_default_str();
+      ->check(integer_in(1, 1000))
+      ->capture_default_str();
   c->add_option("--particles", o->particles, "Particles per energy")->check(integer_in(1, 100000))->capture_default_str();
   c->add_option("--scene", o->scene, "Scene file for shape, size and settings");
   c->add_option("--threads", o->threads, "Worker threads (default: all cores)")->check(integer_in(0, 1024));
@@ -310,11 +318,12 @@ void add_validate_command(CLI::App& app, int& exit_code) {
   c->add_option("--out", o->out, "Output folder")->capture_default_str();
   c->add_flag("--follow", o->follow, "Follow the progeny until it comes to rest (slower) instead of collecting it as spawned");
   c->add_option("--contact-energy", o->contact_energy,
-                 "Event energy: effective_mass (1/2 m_eff v_n^2, default) or centroid (1/2 m (v_cm.n)^2 = v^2/2 for a drop)");
+                "Event energy: effective_mass (1/2 m_eff v_n^2, default) or centroid (1/2 m (v_cm.n)^2 = v^2/2 for a drop)");
   c->add_flag("--repeated", o->repeated, "Repeated impacts at fixed fractions of E50 until breakage");
   c->add_option("--fractions", o->fractions, "With --repeated: fractions of E50")->capture_default_str();
   c->add_option("--max-impacts", o->max_impacts, "With --repeated: impacts before giving up")
-      ->check(integer_in(1, 100000))->capture_default_str();
+      ->check(integer_in(1, 100000))
+      ->capture_default_str();
   add_force_flag(c, o->force);
   c->add_flag("--allow-long-run", o->allow_long, "With --follow: run even if the estimated step count exceeds the bound");
   c->callback([o, &exit_code] { exit_code = run(*o); });

@@ -47,7 +47,12 @@ void write_drop_outputs(const std::filesystem::path& dir, const scene::DropScene
                      {"t10", p.t10},
                      {"t10_resolved", p.t10_resolved},
                      {"fragments", p.fragments},
-                     {"fines_mass_kg", [&] { double m = 0; for (double x : p.fines_masses) m += x; return m; }()},
+                     {"fines_mass_kg",
+                      [&] {
+                        double m = 0;
+                        for (double x : p.fines_masses) m += x;
+                        return m;
+                      }()},
                      {"events", p.events},
                      {"first_impact_time_s", p.first_impact_time},
                      {"end_time_s", p.end_time},
@@ -90,9 +95,9 @@ void write_drop_outputs(const std::filesystem::path& dir, const scene::DropScene
   for (size_t l = 0; l < r.events.size(); ++l) {
     for (const sim::ContactEvent& e : r.events[l]) {
       ev << l << "," << e.time << "," << e.body_a << "," << (e.body_b < 0 ? std::string("anvil") : std::to_string(e.body_b))
-         << "," << e.approach_speed << "," << e.specific_energy_a << "," << e.specific_energy_b << "," << e.damage_before_a
-         << "," << e.damage_after_a << "," << e.damage_before_b << "," << e.damage_after_b << "," << e.broke_a << ","
-         << e.broke_b << "\n";
+         << "," << e.approach_speed << "," << e.specific_energy_a << "," << e.specific_energy_b << "," << e.damage_before_a << ","
+         << e.damage_after_a << "," << e.damage_before_b << "," << e.damage_after_b << "," << e.broke_a << "," << e.broke_b
+         << "\n";
     }
   }
   write_file_atomic(dir / "events.csv", ev.str());

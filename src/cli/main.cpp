@@ -45,7 +45,7 @@ int run_command(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    if (e.get_exit_code() == 0) return app.exit(e);              // --help
     std::cerr << "breaksim: " << e.what() << " (see --help)\n";  // one line
     return breaksim::cli::kExitBadInput;
   } catch (const breaksim::InputError& e) {

@@ -18,9 +18,9 @@ MassProperties mass_properties(const ConvexPolyhedron& p) {
   for (const Vec3& v : p.vertices) ref += v;
   ref /= static_cast<double>(p.vertices.size());
 
-  double vol6 = 0.0;                // 6 x volume
-  Vec3 first = Vec3::Zero();        // 24 x first moment
-  Mat3 second = Mat3::Zero();       // 120 x second moment  int x x^T dV
+  double vol6 = 0.0;           // 6 x volume
+  Vec3 first = Vec3::Zero();   // 24 x first moment
+  Mat3 second = Mat3::Zero();  // 120 x second moment  int x x^T dV
   for (const auto& face : p.faces) {
     const Vec3 a = p.vertices[face[0]] - ref;
     for (size_t k = 1; k + 1 < face.size(); ++k) {
@@ -37,8 +37,8 @@ MassProperties mass_properties(const ConvexPolyhedron& p) {
   }
   out.volume = vol6 / 6.0;
   if (out.volume == 0.0) return out;
-  const Vec3 cen_rel = first / (4.0 * vol6);  // (first/24) / (vol6/6)
-  Mat3 cov = second / 120.0;                   // about ref
+  const Vec3 cen_rel = first / (4.0 * vol6);          // (first/24) / (vol6/6)
+  Mat3 cov = second / 120.0;                          // about ref
   cov -= out.volume * cen_rel * cen_rel.transpose();  // shift to centroid
   out.centroid = ref + cen_rel;
   out.inertia_per_density = cov.trace() * Mat3::Identity() - cov;

@@ -13,14 +13,14 @@ using Mat3 = Eigen::Matrix3d;
 /// A closed convex polyhedron: vertices (m) and faces as vertex-index loops, counter-clockwise
 /// seen from outside (outward normals by the right-hand rule).
 struct ConvexPolyhedron {
-  std::vector<Vec3> vertices;              ///< vertex positions (unit: m)
-  std::vector<std::vector<int>> faces;     ///< each face: >= 3 indices into `vertices`, CCW from outside
+  std::vector<Vec3> vertices;           ///< vertex positions (unit: m)
+  std::vector<std::vector<int>> faces;  ///< each face: >= 3 indices into `vertices`, CCW from outside
 };
 
 /// Mass properties of a homogeneous polyhedron per unit density.
 struct MassProperties {
-  double volume = 0.0;               ///< (unit: m^3)
-  Vec3 centroid = Vec3::Zero();      ///< centre of volume (unit: m)
+  double volume = 0.0;                      ///< (unit: m^3)
+  Vec3 centroid = Vec3::Zero();             ///< centre of volume (unit: m)
   Mat3 inertia_per_density = Mat3::Zero();  ///< inertia tensor about the centroid divided by density (unit: m^5)
 };
 

@@ -46,8 +46,8 @@ std::string marker_text(const std::string& kind, const std::vector<std::string>&
 }
 
 struct Marker {
-  std::string kind;                 // "" if there is no valid marker
-  std::set<std::string> files;      // the files breaksim wrote there
+  std::string kind;             // "" if there is no valid marker
+  std::set<std::string> files;  // the files breaksim wrote there
 };
 
 Marker read_marker(const fs::path& dir) {
@@ -144,8 +144,8 @@ void check_distinct_outputs(const std::vector<std::pair<std::string, fs::path>>&
                          "); give different paths");
       }
       if (r[i] != r[j] && within(r[i], r[j])) {
-        throw InputError(outputs[i].first + " (" + r[i].string() + ") lies inside " + outputs[j].first + " (" +
-                         r[j].string() + "); give separate paths");
+        throw InputError(outputs[i].first + " (" + r[i].string() + ") lies inside " + outputs[j].first + " (" + r[j].string() +
+                         "); give separate paths");
       }
     }
   }
@@ -162,8 +162,8 @@ bool is_replaceable_output(const fs::path& dir, const std::string& kind) {
 std::string safe_file_name(const std::string& name) {
   std::string s;
   for (char ch : name.substr(0, 100)) {
-    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '.' ||
-                    ch == '_' || ch == '-' || ch == '+';
+    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '.' || ch == '_' ||
+                    ch == '-' || ch == '+';
     s += ok ? ch : '_';
   }
   if (s.empty()) s = "_";

@@ -47,8 +47,7 @@ public:
   /// Throws InputError if `target` exists and is not a folder, or is a folder that is not an
   /// earlier breaksim output of this kind (unless `force`), or if its parent cannot be created
   /// or written. Removes stale staging folders of dead processes beside `target`.
-  StagedDir(const std::filesystem::path& target, const std::string& kind, bool force = false,
-            const std::string& what = "--out");
+  StagedDir(const std::filesystem::path& target, const std::string& kind, bool force = false, const std::string& what = "--out");
   ~StagedDir();
   StagedDir(const StagedDir&) = delete;
   StagedDir& operator=(const StagedDir&) = delete;

@@ -25,9 +25,7 @@ inline double uniform_open01(Rng& rng) {
 /// Seed of sub-stream `index` of a run seeded with `seed`: both spread by SplitMix64, so that
 /// neighbouring seeds and neighbouring indices give unrelated streams. The recipe of a drop's
 /// lanes (lane `index` of a drop with seed `seed`); the one to use for new streams.
-inline std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t index) {
-  return splitmix64(splitmix64(seed) ^ index);
-}
+inline std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t index) { return splitmix64(splitmix64(seed) ^ index); }
 
 /// Seed of the fragmenter for the breakage of body `body_id` in a lane seeded with
 /// `lane_seed` (a multiplicative spread of the id, then SplitMix64).

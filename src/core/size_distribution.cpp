@@ -25,8 +25,7 @@ struct SizeDistribution::Interp {
   }
 };
 
-SizeDistribution::SizeDistribution(std::vector<double> sizes_m, std::vector<double> passing_percent,
-                                   double tail_exponent)
+SizeDistribution::SizeDistribution(std::vector<double> sizes_m, std::vector<double> passing_percent, double tail_exponent)
     : x_(std::move(sizes_m)), p_(std::move(passing_percent)) {
   if (x_.size() != p_.size() || x_.size() < 2) {
     throw InputError("size distribution: need at least two (size, passing) points of equal count");
@@ -69,7 +68,8 @@ double SizeDistribution::size_at(double p) const {
   double lo = std::log(x_.front()), hi = std::log(x_.back());
   for (int it = 0; it < 200 && hi - lo > 1e-15 * std::max(1.0, std::abs(hi)); ++it) {
     const double mid = 0.5 * (lo + hi);
-    if (passing(std::exp(mid)) >= p) hi = mid; else lo = mid;
+    if (passing(std::exp(mid)) >= p) hi = mid;
+    else lo = mid;
   }
   return std::exp(hi);
 }

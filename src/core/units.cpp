@@ -20,10 +20,8 @@ std::vector<Suffix> suffixes(Dimension d) {
   switch (d) {
     case Dimension::Length: return {{"m", 1.0}, {"cm", 1e-2}, {"mm", 1e-3}, {"um", 1e-6}};
     case Dimension::SpecificEnergy: return {{"J/kg", 1.0}, {"kJ/kg", 1e3}};
-    case Dimension::Density:
-      return {{"kg/m3", 1.0}, {"kg/m^3", 1.0}, {"g/cm3", 1e3}, {"g/cm^3", 1e3}};
-    case Dimension::Pressure:
-      return {{"Pa", 1.0}, {"kPa", 1e3}, {"MPa", 1e6}, {"GPa", 1e9}, {"N/m2", 1.0}, {"N/m^2", 1.0}};
+    case Dimension::Density: return {{"kg/m3", 1.0}, {"kg/m^3", 1.0}, {"g/cm3", 1e3}, {"g/cm^3", 1e3}};
+    case Dimension::Pressure: return {{"Pa", 1.0}, {"kPa", 1e3}, {"MPa", 1e6}, {"GPa", 1e9}, {"N/m2", 1.0}, {"N/m^2", 1.0}};
     case Dimension::Time: return {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}};
     case Dimension::Velocity: return {{"m/s", 1.0}, {"mm/s", 1e-3}};
     case Dimension::Acceleration: return {{"m/s2", 1.0}, {"m/s^2", 1.0}};

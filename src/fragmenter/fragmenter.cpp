@@ -36,8 +36,8 @@ struct UnitParent {
 };
 
 // The vertices and face loops of a Voro++ cell whose seed is at (x, y, z).
-void polyhedron_of(voro::voronoicell_base& c, double x, double y, double z, std::vector<double>& verts,
-                   std::vector<int>& fverts, ConvexPolyhedron& poly) {
+void polyhedron_of(voro::voronoicell_base& c, double x, double y, double z, std::vector<double>& verts, std::vector<int>& fverts,
+                   ConvexPolyhedron& poly) {
   c.vertices(x, y, z, verts);
   c.face_vertices(fverts);
   poly.vertices.resize(verts.size() / 3);
@@ -69,12 +69,11 @@ UnitParent normalise(const ConvexPolyhedron& p) {
   return u;
 }
 
-
 struct CellData {
-  double volume = 0.0;      // Voro++ volume, unit coordinates; 0 = empty cell
-  std::vector<int> nbr;     // neighbour id per face (>= 0: another cell; < 0: parent face)
-  std::vector<double> area; // area per face
-  ConvexPolyhedron poly;    // unit coordinates, filled when extracting
+  double volume = 0.0;       // Voro++ volume, unit coordinates; 0 = empty cell
+  std::vector<int> nbr;      // neighbour id per face (>= 0: another cell; < 0: parent face)
+  std::vector<double> area;  // area per face
+  ConvexPolyhedron poly;     // unit coordinates, filled when extracting
 };
 
 struct Tessellation {
@@ -106,8 +105,8 @@ public:
       if (!poly_ || n != poly_n_) {
         int nx, ny, nz;
         grid(n, nx, ny, nz);
-        poly_ = std::make_unique<voro::container_poly>(lo_.x(), hi_.x(), lo_.y(), hi_.y(), lo_.z(), hi_.z(), nx, ny, nz,
-                                                       false, false, false, 8);
+        poly_ = std::make_unique<voro::container_poly>(lo_.x(), hi_.x(), lo_.y(), hi_.y(), lo_.z(), hi_.z(), nx, ny, nz, false,
+                                                       false, false, 8);
         poly_n_ = n;
       } else {
         poly_->clear();
@@ -190,7 +189,6 @@ Vec3 sample_inside(const Region& u, Rng& rng, double inset, const Vec3& fallback
   return fallback;
 }
 
-
 // Surface point of the parent along `dir` from the centroid (unit coordinates).
 Vec3 surface_point(const UnitParent& u, const Vec3& dir) {
   double t = 1e300;
@@ -256,9 +254,8 @@ private:
 // distance from the impact is that of its "shell": the volume of the smaller cells (plus
 // `inner_volume`, the volume of a region kept next to the impact) as a half-ball around it.
 // `fixed` seeds (with their equivalent radii) are already there and are kept apart from.
-Layout make_layout(const Region& region, const Vec3& inside_point, const std::vector<double>& target,
-                   double inner_volume, const Vec3& impact, double beta, Rng& rng,
-                   const std::vector<std::pair<Vec3, double>>& fixed = {}) {
+Layout make_layout(const Region& region, const Vec3& inside_point, const std::vector<double>& target, double inner_volume,
+                   const Vec3& impact, double beta, Rng& rng, const std::vector<std::pair<Vec3, double>>& fixed = {}) {
   Layout L;
   L.target = target;
   const int n = static_cast<int>(target.size());
@@ -331,9 +328,9 @@ double residual_norm(const Tessellation& t, const std::vector<double>& T) {
 }
 
 struct FitOptions {
-  int max_newton = 0;          // Newton steps
-  double rel_tol = 0.05;       // stop when every cell is within rel_tol * V + abs_tol
-  double abs_tol = 0.0;        // unit length^3
+  int max_newton = 0;     // Newton steps
+  double rel_tol = 0.05;  // stop when every cell is within rel_tol * V + abs_tol
+  double abs_tol = 0.0;   // unit length^3
   double step_face_limit = 2.0;
   double own_cell_margin = 0.8;
 };
@@ -423,9 +420,6 @@ Tessellation fit_weights(Tessellator& tess, Layout& L, const FitOptions& o, int&
   return t;
 }
 
-
-
-
 // ---- plane cuts (the coarse pieces) ----
 
 // A convex piece cut from a region: its volume and polyhedron (unit coordinates, CCW from outside).
@@ -439,7 +433,7 @@ struct Cap {
   Region rest;            // region ∩ {n . x <= h}
   ConvexPolyhedron rest_poly;
   Vec3 rest_centroid = Vec3::Zero();
-  double size = 0.0;      // sieve size of the piece (unit)
+  double size = 0.0;  // sieve size of the piece (unit)
 };
 
 // Cuts pieces from a region: a piece of volume V is region ∩ {n . x >= h}; the normal n(phi)
@@ -622,9 +616,8 @@ double piece_length(const Quantiles& Q, const ShapeFactors& kf, double V0, doubl
 // its extent Delta first (the volume of a cell of the size at its middle, or, with
 // uniform_in_piece false, at the point where its size is taken), then its size at a uniform
 // fraction theta of the extent, s = x(q + theta Delta); the last piece takes what is left.
-std::vector<PlannedFragment> plan_pieces(const Quantiles& Q, double q_end, double V0, const ShapeFactors& kf,
-                                         int max_fragments, Rng& rng, bool uniform_in_piece,
-                                         double q_start) {
+std::vector<PlannedFragment> plan_pieces(const Quantiles& Q, double q_end, double V0, const ShapeFactors& kf, int max_fragments,
+                                         Rng& rng, bool uniform_in_piece, double q_start) {
   std::vector<PlannedFragment> out;
   double q = q_start;
   while (q < q_end * (1 - 1e-12) && static_cast<int>(out.size()) < max_fragments) {
@@ -650,8 +643,8 @@ double ShapeFactors::at(double s) const {
 }
 
 std::vector<PlannedFragment> plan_fragments(const SizeDistribution& target, double L, double V0, double d_min,
-                                            const ShapeFactors& kf, int max_fragments, Rng& rng,
-                                            bool uniform_in_piece, double q_start) {
+                                            const ShapeFactors& kf, int max_fragments, Rng& rng, bool uniform_in_piece,
+                                            double q_start) {
   return plan_pieces(Quantiles(target, L, d_min), 1.0 - target.passing(d_min) / 100.0, V0, kf, max_fragments, rng,
                      uniform_in_piece, q_start);
 }
@@ -705,7 +698,8 @@ void validate_settings(const FragmentRequest& rq, const FragmenterSettings& st) 
   if (st.cap_pieces < 0 || st.cap_pieces > 100 || !(st.cap_min_size >= 0) || st.cap_angle_steps < 0 || st.cap_angle_steps > 30) {
     throw InputError("fragmenter: cap_pieces must be in [0, 100], cap_min_size >= 0, cap_angle_steps in [0, 30]");
   }
-  if (st.coarse_size_rounds < 0 || st.coarse_size_rounds > 10) throw InputError("fragmenter: coarse_size_rounds must be in [0, 10]");
+  if (st.coarse_size_rounds < 0 || st.coarse_size_rounds > 10)
+    throw InputError("fragmenter: coarse_size_rounds must be in [0, 10]");
   if (st.coarse_cells < 0 || st.coarse_newton_iterations < 0 || st.coarse_newton_iterations > 100 ||
       st.fine_newton_iterations < 0 || st.fine_newton_iterations > 100) {
     throw InputError("fragmenter: coarse_cells must be >= 0 and the Newton iterations in [0, 100]");
@@ -738,7 +732,8 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
   const UnitParent u = normalise(rq.parent);
   const double Lsize = u.scale;
   if (!(st.d_min < Lsize)) {
-    throw InputError("fragmenter: d_min (" + format_number(st.d_min, 6) + " m) must be below the parent size (" + format_number(Lsize, 6) + " m)");
+    throw InputError("fragmenter: d_min (" + format_number(st.d_min, 6) + " m) must be below the parent size (" +
+                     format_number(Lsize, 6) + " m)");
   }
   if (rq.target.passing(Lsize * (1 + 1e-6)) < 100.0 - 1e-9) {
     throw InputError("fragmenter: the target distribution extends above the parent size (" + format_number(Lsize, 6) + " m)");
@@ -893,8 +888,7 @@ FragmentResult fragment_with(const FragmentRequest& rq, const FragmenterSettings
       for (int j = 0; j < K; ++j) {
         if (T0.cells[j].volume > 0) {
           cells.push_back({&T0.cells[j], L0.seeds[j], plan[j].volume, false, plan[j].size});
-        }
-        else ++empty;
+        } else ++empty;
       }
       rest_region = std::make_unique<Region>(region_of_cell(T0.cells[K].poly, region_inside));
     }
@@ -1009,10 +1003,10 @@ std::string shape_key(const ConvexPolyhedron& parent, const FragmenterSettings& 
     put(&m, sizeof m);
     put(f.data(), f.size() * sizeof(int));
   }
-  const double fields[] = {s.d_min, s.impact_refinement, s.shape_factor, s.volume_tolerance, s.volume_abs_tolerance,
-                           s.step_face_limit, s.own_cell_margin, s.slab_size, s.slab_depth};
-  const int ints[] = {s.max_cells, s.coarse_cells, s.coarse_newton_iterations, s.coarse_size_rounds,
-                      s.fine_newton_iterations, s.fines_cells, s.fines_classes, s.calibration_seeds, s.calibration_rounds};
+  const double fields[] = {s.d_min,           s.impact_refinement, s.shape_factor, s.volume_tolerance, s.volume_abs_tolerance,
+                           s.step_face_limit, s.own_cell_margin,   s.slab_size,    s.slab_depth};
+  const int ints[] = {s.max_cells,   s.coarse_cells,  s.coarse_newton_iterations, s.coarse_size_rounds, s.fine_newton_iterations,
+                      s.fines_cells, s.fines_classes, s.calibration_seeds,        s.calibration_rounds};
   put(fields, sizeof fields);
   put(ints, sizeof ints);
   return key;

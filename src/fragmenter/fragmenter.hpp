@@ -91,13 +91,13 @@ struct FragmenterSettings {
 
 /// One convex fragment, in the parent's frame (SI units).
 struct Fragment {
-  ConvexPolyhedron cell;          ///< the exact cell (unit: m)
-  double volume = 0.0;            ///< exact cell volume (unit: m^3)
-  double mass = 0.0;              ///< (unit: kg)
-  Vec3 centroid = Vec3::Zero();   ///< (unit: m)
-  Mat3 inertia = Mat3::Zero();    ///< about the centroid, from exact polyhedral integrals (unit: kg m^2)
-  double sieve_size = 0.0;        ///< core::sieve_size of the cell (unit: m)
-  double planned_size = 0.0;      ///< the size the plan gave this cell (unit: m)
+  ConvexPolyhedron cell;         ///< the exact cell (unit: m)
+  double volume = 0.0;           ///< exact cell volume (unit: m^3)
+  double mass = 0.0;             ///< (unit: kg)
+  Vec3 centroid = Vec3::Zero();  ///< (unit: m)
+  Mat3 inertia = Mat3::Zero();   ///< about the centroid, from exact polyhedral integrals (unit: kg m^2)
+  double sieve_size = 0.0;       ///< core::sieve_size of the cell (unit: m)
+  double planned_size = 0.0;     ///< the size the plan gave this cell (unit: m)
 };
 
 /// Mass that left as fines (cells below d_min): kept, never lost.
@@ -118,15 +118,15 @@ struct Fines {
 
 /// Diagnostics of one fragmentation.
 struct FragmentStats {
-  int cells = 0;                   ///< cells in the final tessellation, fines cells included
-  int empty_cells = 0;             ///< cells of the final tessellation that came out empty
-  int tessellations = 0;           ///< Voro++ passes over any level (fit iterations included)
-  int levels = 1;                  ///< levels: plane cuts, coarse power cells, fine power cells
-  int plane_cuts = 0;              ///< pieces cut off by planes
+  int cells = 0;          ///< cells in the final tessellation, fines cells included
+  int empty_cells = 0;    ///< cells of the final tessellation that came out empty
+  int tessellations = 0;  ///< Voro++ passes over any level (fit iterations included)
+  int levels = 1;         ///< levels: plane cuts, coarse power cells, fine power cells
+  int plane_cuts = 0;     ///< pieces cut off by planes
   /// Cells computed by Voro++ over every pass of every level, divided by the final cell count:
   /// the cost in plain tessellations of the same cells (dimensionless)
   double tessellation_equivalents = 0.0;
-  double max_volume_error = 0.0;   ///< max |V - V_target| / V_target over fragment cells (dimensionless)
+  double max_volume_error = 0.0;  ///< max |V - V_target| / V_target over fragment cells (dimensionless)
 };
 
 /// Result of one fragmentation (SI units, parent frame).
@@ -152,8 +152,8 @@ struct FragmentRequest {
 /// Volume / sieve size^3 of a planned cell as a function of its relative size s / L: a table over
 /// log2(s / L) from 0 downward in steps of `step` (linear interpolation, constant beyond the ends).
 struct ShapeFactors {
-  double step = 0.25;          ///< bin width in log2(s / L) (dimensionless)
-  std::vector<double> k;       ///< shape factor at log2(s / L) = -i step (dimensionless)
+  double step = 0.25;     ///< bin width in log2(s / L) (dimensionless)
+  std::vector<double> k;  ///< shape factor at log2(s / L) = -i step (dimensionless)
   /// The factor at unit size s (s / L).
   double at(double s) const;
 };
@@ -195,9 +195,9 @@ std::vector<ConvexPolyhedron> voronoi_cells(const ConvexPolyhedron& parent, cons
 
 /// Comparison of a fragmentation's mass-size distribution with its target.
 struct PsdComparison {
-  std::vector<double> sieves;            ///< the sieves compared, descending (unit: m): by default the sqrt(2) series L..d_min plus d_min
-  std::vector<double> target;            ///< target mass % passing each sieve
-  std::vector<double> passing;           ///< fragments + fines, mass % of the parent passing
+  std::vector<double> sieves;   ///< the sieves compared, descending (unit: m): by default the sqrt(2) series L..d_min plus d_min
+  std::vector<double> target;   ///< target mass % passing each sieve
+  std::vector<double> passing;  ///< fragments + fines, mass % of the parent passing
   std::vector<double> resolved_target;   ///< target conditioned on sizes above d_min, mass %
   std::vector<double> resolved_passing;  ///< fragments only, mass % of the fragments' mass
   double max_error = 0.0;                ///< max |passing - target| over the sieves (unit: points)

@@ -51,8 +51,7 @@ Region region_of_cell(ConvexPolyhedron poly, Vec3& centroid) {
 void check_seeds(const Region& u, const std::vector<Vec3>& s) {
   if (s.empty()) throw InputError("fragmenter: no seeds");
   if (s.size() > static_cast<size_t>(kMaxCellsHard)) {
-    throw InputError("fragmenter: " + std::to_string(s.size()) + " seeds exceed the bound of " +
-                     std::to_string(kMaxCellsHard));
+    throw InputError("fragmenter: " + std::to_string(s.size()) + " seeds exceed the bound of " + std::to_string(kMaxCellsHard));
   }
   for (size_t i = 0; i < s.size(); ++i) {
     if (!s[i].allFinite()) throw InputError("fragmenter: seed " + std::to_string(i) + " is not finite");

@@ -13,8 +13,12 @@ std::string validate(const Material& m) {
     if (bad(v) || !(v > 0)) return std::string(key) + ": must be positive and finite";
     return {};
   };
-  for (auto [key, v] : {std::pair{"gamma", m.gamma}, {"sigma2", m.sigma2}, {"b_prime", m.b_prime},
-                        {"E_inf", m.E_inf}, {"d0", m.d0}, {"density", m.density},
+  for (auto [key, v] : {std::pair{"gamma", m.gamma},
+                        {"sigma2", m.sigma2},
+                        {"b_prime", m.b_prime},
+                        {"E_inf", m.E_inf},
+                        {"d0", m.d0},
+                        {"density", m.density},
                         {"youngs_modulus", m.youngs_modulus}}) {
     if (auto e = positive(key, v); !e.empty()) return e;
   }

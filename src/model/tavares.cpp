@@ -34,9 +34,7 @@ double energy_at_probability(const Material& m, double L, double P) {
   return Estar * Emax / (Emax + Estar);
 }
 
-double fracture_energy_from_uniform(const Material& m, double L, double u) {
-  return energy_at_probability(m, L, u);
-}
+double fracture_energy_from_uniform(const Material& m, double L, double u) { return energy_at_probability(m, L, u); }
 
 double sample_fracture_energy(const Material& m, double L, Rng& rng) {
   return fracture_energy_from_uniform(m, L, uniform_open01(rng));

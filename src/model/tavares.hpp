@@ -54,9 +54,9 @@ double damage(double gamma, double r);
 
 /// Result of one stressing event on a particle.
 struct ImpactOutcome {
-  bool broke = false;     ///< Ek > E_{n-1}: the particle breaks
-  double damage = 0.0;    ///< D* of this event (eq. 4); 1 when it broke
-  double threshold = 0.0; ///< E_n = E_{n-1} (1 - D*) (eq. 5) (unit: J/kg); unchanged on breakage
+  bool broke = false;      ///< Ek > E_{n-1}: the particle breaks
+  double damage = 0.0;     ///< D* of this event (eq. 4); 1 when it broke
+  double threshold = 0.0;  ///< E_n = E_{n-1} (1 - D*) (eq. 5) (unit: J/kg); unchanged on breakage
 };
 /// Applies one event of specific energy Ek (J/kg) to a particle whose current fracture energy is
 /// `threshold` (J/kg): breakage if Ek > threshold, otherwise damage (eqs. 4-5).

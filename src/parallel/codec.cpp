@@ -102,7 +102,8 @@ void from_polyhedron(const json& j, ConvexPolyhedron& p) {
   std::size_t k = 0;
   for (std::size_t f = 0; f < sizes.size(); ++f) {
     if (sizes[f] < 0 || k + static_cast<std::size_t>(sizes[f]) > indices.size()) throw InputError("MPI message: bad faces");
-    p.faces[f].assign(indices.begin() + static_cast<std::ptrdiff_t>(k), indices.begin() + static_cast<std::ptrdiff_t>(k + sizes[f]));
+    p.faces[f].assign(indices.begin() + static_cast<std::ptrdiff_t>(k),
+                      indices.begin() + static_cast<std::ptrdiff_t>(k + sizes[f]));
     k += static_cast<std::size_t>(sizes[f]);
   }
 }
@@ -174,9 +175,9 @@ void from_spec(const json& j, sim::DropSpec& s) {
 }
 
 json body(const sim::BodyView& b) {
-  const std::vector<double> motion = {b.position.x(), b.position.y(), b.position.z(), b.velocity.x(),
-                                      b.velocity.y(), b.velocity.z(), b.angular_velocity.x(), b.angular_velocity.y(),
-                                      b.angular_velocity.z()};
+  const std::vector<double> motion = {b.position.x(),         b.position.y(),         b.position.z(),
+                                      b.velocity.x(),         b.velocity.y(),         b.velocity.z(),
+                                      b.angular_velocity.x(), b.angular_velocity.y(), b.angular_velocity.z()};
   std::vector<double> rotation(9);
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) rotation[static_cast<std::size_t>(3 * r + c)] = b.rotation(r, c);

@@ -58,8 +58,9 @@ Session::Session(int&, char**&) {
   rank_ = launcher_value("OMPI_COMM_WORLD_RANK", "PMI_RANK", 0);
   if (size_ > 1) {
     // Every rank would run the whole command and write the same outputs: refuse instead.
-    startup_error_ = "this breaksim was built without MPI (configure with -DBREAKSIM_MPI=ON and libopenmpi-dev "
-                     "installed); run it without mpirun";
+    startup_error_ =
+        "this breaksim was built without MPI (configure with -DBREAKSIM_MPI=ON and libopenmpi-dev "
+        "installed); run it without mpirun";
   }
 }
 
@@ -111,9 +112,7 @@ Bytes receive(const MPI_Status& probed) {
   return b;
 }
 
-void send(const Bytes& b, int to, int tag) {
-  MPI_Send(b.data(), static_cast<int>(b.size()), MPI_BYTE, to, tag, MPI_COMM_WORLD);
-}
+void send(const Bytes& b, int to, int tag) { MPI_Send(b.data(), static_cast<int>(b.size()), MPI_BYTE, to, tag, MPI_COMM_WORLD); }
 
 char error_kind(const std::exception_ptr& e) {
   try {
@@ -226,7 +225,7 @@ private:
   SteadyClock::time_point t0_;
   std::mutex mutex_;
   std::condition_variable work_cv_, done_cv_;
-  std::deque<std::pair<std::size_t, sim::LaneJob>> queue_;
+  std::deque<std::pair<std::size_t, sim::LaneJob> > queue_;
   std::vector<Done> done_;
   bool closing_ = false;
   std::vector<std::thread> threads_;

@@ -259,14 +259,19 @@ PYBIND11_MODULE(_breaksim, m) {
   py::enum_<model::ProgenyModel>(m, "ProgenyModel")
       .value("INCOMPLETE_BETA", model::ProgenyModel::IncompleteBeta)
       .value("GAUDIN_SCHUHMANN", model::ProgenyModel::GaudinSchuhmann);
-  m.def("e50", py::vectorize([](model::Material m_, double L) { return model::e50(m_, L); }), py::arg("material"), py::arg("size"));
-  m.def("emax", py::vectorize([](model::Material m_, double L) { return model::emax(m_, L); }), py::arg("material"), py::arg("size"));
-  m.def("breakage_probability", py::vectorize([](model::Material m_, double L, double E) { return model::breakage_probability(m_, L, E); }), py::arg("material"), py::arg("size"),
-        py::arg("energy"));
-  m.def("energy_at_probability", py::vectorize([](model::Material m_, double L, double P) { return model::energy_at_probability(m_, L, P); }), py::arg("material"),
-        py::arg("size"), py::arg("probability"));
-  m.def("fracture_energy_from_uniform", py::vectorize([](model::Material m_, double L, double u) { return model::fracture_energy_from_uniform(m_, L, u); }), py::arg("material"),
-        py::arg("size"), py::arg("u"));
+  m.def("e50", py::vectorize([](model::Material m_, double L) { return model::e50(m_, L); }), py::arg("material"),
+        py::arg("size"));
+  m.def("emax", py::vectorize([](model::Material m_, double L) { return model::emax(m_, L); }), py::arg("material"),
+        py::arg("size"));
+  m.def("breakage_probability",
+        py::vectorize([](model::Material m_, double L, double E) { return model::breakage_probability(m_, L, E); }),
+        py::arg("material"), py::arg("size"), py::arg("energy"));
+  m.def("energy_at_probability",
+        py::vectorize([](model::Material m_, double L, double P) { return model::energy_at_probability(m_, L, P); }),
+        py::arg("material"), py::arg("size"), py::arg("probability"));
+  m.def("fracture_energy_from_uniform",
+        py::vectorize([](model::Material m_, double L, double u) { return model::fracture_energy_from_uniform(m_, L, u); }),
+        py::arg("material"), py::arg("size"), py::arg("u"));
   m.def("damage", py::vectorize(&model::damage), py::arg("gamma"), py::arg("ratio"));
   m.def(
       "apply_impact",
@@ -275,10 +280,12 @@ PYBIND11_MODULE(_breaksim, m) {
         return py::make_tuple(o.broke, o.damage, o.threshold);
       },
       py::arg("gamma"), py::arg("threshold"), py::arg("energy"));
-  m.def("e50b", py::vectorize([](model::Material m_, double L, double E, model::E50bReading r) { return model::e50b(m_, L, E, r); }), py::arg("material"), py::arg("size"), py::arg("energy"),
-        py::arg("reading"));
-  m.def("t10", py::vectorize([](model::Material m_, double L, double E, model::E50bReading r) { return model::t10(m_, L, E, r); }), py::arg("material"), py::arg("size"), py::arg("energy"),
-        py::arg("reading"));
+  m.def("e50b",
+        py::vectorize([](model::Material m_, double L, double E, model::E50bReading r) { return model::e50b(m_, L, E, r); }),
+        py::arg("material"), py::arg("size"), py::arg("energy"), py::arg("reading"));
+  m.def("t10",
+        py::vectorize([](model::Material m_, double L, double E, model::E50bReading r) { return model::t10(m_, L, E, r); }),
+        py::arg("material"), py::arg("size"), py::arg("energy"), py::arg("reading"));
   m.def(
       "tn",
       [](const model::Material& mat, py::array_t<double, py::array::forcecast> t10) {
@@ -345,8 +352,7 @@ PYBIND11_MODULE(_breaksim, m) {
   // --- simulations -------------------------------------------------------------------------
   m.def(
       "drop",
-      [](const py::dict& scene_dict, const std::string& where, const std::string& base_dir, int threads,
-         bool allow_long_run) {
+      [](const py::dict& scene_dict, const std::string& where, const std::string& base_dir, int threads, bool allow_long_run) {
         scene::DropScene sc = scene_from_dict(scene_dict, where, base_dir);
         scene::check_run_length(sc.spec, allow_long_run, "allow_long_run");
         auto r = run_interruptibly([&] { return sim::run_drop(sc.spec, threads); });

@@ -28,8 +28,8 @@ py::dict scene_dict_summary(const scene::DropScene& sc) {
 py::dict drop_dict(const scene::DropScene& sc, const sim::DropResult& r) {
   const size_t n = r.particles.size();
   std::vector<int> lane(n), broken(n), events(n), fragments(n), max_bodies(n);
-  std::vector<double> absorbed(n), fracture(n), mass(n), t10_target(n), t10(n), t10_resolved(n), first_impact(n),
-      rebound(n), ke_end(n), end_time(n);
+  std::vector<double> absorbed(n), fracture(n), mass(n), t10_target(n), t10(n), t10_resolved(n), first_impact(n), rebound(n),
+      ke_end(n), end_time(n);
   std::vector<std::uint64_t> steps(n), hashes(n);
   std::vector<int> prog_particle, fines_particle;
   std::vector<double> prog_size, prog_mass, fines_size, fines_mass;

@@ -172,12 +172,13 @@ void bind_studies(py::module_& m, SceneFromDict scene_from_dict, Interruptible r
   m.def(
       "validate",
       [scene_from_dict, run](const py::dict& scene_dict, const std::string& where, const std::string& base_dir,
-                             const std::vector<std::string>& materials, const std::vector<double>& energies,
-                             int energy_count, int particles, std::uint64_t seed, bool follow,
-                             const std::string& contact_energy, int threads, bool allow_long_run) {
+                             const std::vector<std::string>& materials, const std::vector<double>& energies, int energy_count,
+                             int particles, std::uint64_t seed, bool follow, const std::string& contact_energy, int threads,
+                             bool allow_long_run) {
         scene::DropScene base = scene_from_dict(scene_dict, where, base_dir);
         base.spec.seed = seed;
-        if (!contact_energy.empty()) base.spec.settings.contact_energy = scene::parse_contact_energy(contact_energy, "contact_energy");
+        if (!contact_energy.empty())
+          base.spec.settings.contact_energy = scene::parse_contact_energy(contact_energy, "contact_energy");
         const study::ValidationPlan plan =
             study::plan_validation(base, materials, energies, energy_count, particles, follow, allow_long_run);
         std::vector<study::MaterialResult> all;
@@ -186,14 +187,14 @@ void bind_studies(py::module_& m, SceneFromDict scene_from_dict, Interruptible r
         for (size_t i = 0; i < all.size(); ++i) out.append(material_dict(all[i], plan.materials[i], base.spec.size));
         return out;
       },
-      py::arg("scene"), py::arg("where"), py::arg("base_dir"), py::arg("materials"), py::arg("energies"),
-      py::arg("energy_count"), py::arg("particles"), py::arg("seed"), py::arg("follow"), py::arg("contact_energy"),
-      py::arg("threads"), py::arg("allow_long_run"));
+      py::arg("scene"), py::arg("where"), py::arg("base_dir"), py::arg("materials"), py::arg("energies"), py::arg("energy_count"),
+      py::arg("particles"), py::arg("seed"), py::arg("follow"), py::arg("contact_energy"), py::arg("threads"),
+      py::arg("allow_long_run"));
 
   m.def(
       "study",
-      [scene_from_dict, run](const std::vector<std::string>& materials, int particles, int energy_count,
-                             std::uint64_t seed, bool followup, double after, const py::object& configs) {
+      [scene_from_dict, run](const std::vector<std::string>& materials, int particles, int energy_count, std::uint64_t seed,
+                             bool followup, double after, const py::object& configs) {
         if (particles < 1 || energy_count < 1) throw InputError("--particles and --energy-count must be at least 1");
         if (materials.empty()) throw InputError("--materials: give at least one material");
         std::vector<model::Material> mats;
@@ -260,8 +261,8 @@ void bind_studies(py::module_& m, SceneFromDict scene_from_dict, Interruptible r
         out["reference"] = follow_dict({"reference (step bound / 10)"}, {study::totals(ref)}, {study::FollowErrors{}});
         return out;
       },
-      py::arg("materials"), py::arg("particles"), py::arg("energy_count"), py::arg("seed"), py::arg("followup"),
-      py::arg("after"), py::arg("configs"));
+      py::arg("materials"), py::arg("particles"), py::arg("energy_count"), py::arg("seed"), py::arg("followup"), py::arg("after"),
+      py::arg("configs"));
 }
 
 }  // namespace breaksim::python

@@ -56,9 +56,9 @@ struct FrameWriter::Impl {
   std::mutex mu;
   std::condition_variable cv_not_full, cv_not_empty;
   std::deque<std::pair<int, Image>> queue;
-  bool stopping = false;   // guarded by mu
-  bool finished = false;   // caller's thread only
-  std::string error;  // first write error
+  bool stopping = false;  // guarded by mu
+  bool finished = false;  // caller's thread only
+  std::string error;      // first write error
   std::thread worker;
 
   void run() {
@@ -174,15 +174,28 @@ void assemble_video(const fs::path& dir, const fs::path& out, double fps) {
   const fs::path ffmpeg = find_on_path("ffmpeg");
   if (ffmpeg.empty())
     throw EnvironmentError("ffmpeg is not installed (not found on PATH): cannot assemble " + out.string() +
-                     "; the frames are in " + dir.string() + " (install it with: apt-get install ffmpeg)");
+                           "; the frames are in " + dir.string() + " (install it with: apt-get install ffmpeg)");
   if (!(fps > 0 && fps <= 1000)) throw InputError("assemble_video: fps must be in (0, 1000]");
   if (!fs::exists(dir / frame_file_name(1))) throw InputError("assemble_video: no " + (dir / frame_file_name(1)).string());
   std::error_code mk;
   fs::create_directories(out.parent_path(), mk);  // checked before the run (check_output_file)
-  const fs::path tmp = out.parent_path() / ("." + out.stem().string() + ".tmp-" + std::to_string(::getpid()) + out.extension().string());
+  const fs::path tmp =
+      out.parent_path() / ("." + out.stem().string() + ".tmp-" + std::to_string(::getpid()) + out.extension().string());
   const std::string rate = std::to_string(fps), pattern = (dir / "frame_%06d.png").string();
-  std::vector<std::string> args = {ffmpeg.string(), "-y", "-loglevel", "error", "-framerate", rate, "-i", pattern,
-                                   "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p",
+  std::vector<std::string> args = {ffmpeg.string(),
+                                   "-y",
+                                   "-loglevel",
+                                   "error",
+                                   "-framerate",
+                                   rate,
+                                   "-i",
+                                   pattern,
+                                   "-vf",
+                                   "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                                   "-c:v",
+                                   "libx264",
+                                   "-pix_fmt",
+                                   "yuv420p",
                                    tmp.string()};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
@@ -197,14 +210,14 @@ void assemble_video(const fs::path& dir, const fs::path& out, double fps) {
   posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
   const int spawned = posix_spawn(&pid, ffmpeg.c_str(), nullptr, &attr, argv.data(), environ);
   posix_spawnattr_destroy(&attr);
-  if (spawned != 0)
-    throw EnvironmentError("assemble_video: cannot start " + ffmpeg.string());
+  if (spawned != 0) throw EnvironmentError("assemble_video: cannot start " + ffmpeg.string());
   int status = 0;
   waitpid(pid, &status, 0);
   std::error_code ec;
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     fs::remove(tmp, ec);
-    throw EnvironmentError("assemble_video: ffmpeg failed (exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+    throw EnvironmentError("assemble_video: ffmpeg failed (exit status " +
+                           std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
   }
   fs::rename(tmp, out, ec);
   if (ec) throw EnvironmentError(out.string() + ": cannot rename into place (" + ec.message() + ")");

@@ -13,8 +13,8 @@ namespace breaksim::render {
 
 /// Options of the frame writer beyond the look of the image.
 struct FrameWriterOptions {
-  int queue_capacity = 4;       ///< frames waiting for encoding before write() blocks (frames, >= 1)
-  int png_compression = 3;      ///< zlib level 0..9 (dimensionless)
+  int queue_capacity = 4;         ///< frames waiting for encoding before write() blocks (frames, >= 1)
+  int png_compression = 3;        ///< zlib level 0..9 (dimensionless)
   bool remove_old_frames = true;  ///< delete DIR/frame_NNNNNN.png left by an earlier run at construction
   /// Call retain_freed_memory() (process-wide glibc setting) at construction: about 2x faster
   /// drawing where page faults are slow. Set false when embedding in a program that minds.

@@ -98,9 +98,19 @@ GlRenderer::GlRenderer(int width, int height, int supersample) : impl_(std::make
   m.ss = supersample;
   m.bw = width * supersample;
   m.bh = height * supersample;
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
-                         OSMESA_PROFILE, OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
-                         OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         24,
+                         OSMESA_STENCIL_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         3,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         3,
+                         0};
   m.ctx = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!m.ctx) throw std::runtime_error("renderer: OSMesa could not create an OpenGL 3.3 core-profile context");
   m.buffer.resize(4 * static_cast<std::size_t>(m.bw) * m.bh);

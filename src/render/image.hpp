@@ -10,7 +10,7 @@ namespace breaksim::render {
 
 /// RGB8 pixels, row-major, first row at the top (as in a PNG file).
 struct Image {
-  int width = 0, height = 0;        ///< (unit: px)
+  int width = 0, height = 0;         ///< (unit: px)
   std::vector<std::uint8_t> pixels;  ///< size 3 * width * height
 
   Image() = default;

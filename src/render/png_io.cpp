@@ -40,8 +40,8 @@ bool encode_raw(const std::uint8_t* rgb, int w, int h, int level, WriteSink* sin
     return false;
   }
   png_set_write_fn(png, sink, sink_write, sink_flush);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(w), static_cast<png_uint_32>(h), 8, PNG_COLOR_TYPE_RGB,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(w), static_cast<png_uint_32>(h), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(png, level);
   // Rendered frames have large flat areas: the Sub and Up filters compress them well and cheaply.
   png_set_filter(png, PNG_FILTER_TYPE_BASE, level <= 3 ? (PNG_FILTER_SUB | PNG_FILTER_UP) : PNG_ALL_FILTERS);
@@ -63,7 +63,8 @@ std::vector<std::uint8_t> encode_png(const Image& img, int compression) {
   WriteSink sink{&out};
   std::vector<png_bytep> rows(img.height);
   if (!encode_raw(img.pixels.data(), img.width, img.height, compression, &sink, rows.data()))
-    throw std::runtime_error("libpng failed to encode a " + std::to_string(img.width) + "x" + std::to_string(img.height) + " image");
+    throw std::runtime_error("libpng failed to encode a " + std::to_string(img.width) + "x" + std::to_string(img.height) +
+                             " image");
   return out;
 }
 

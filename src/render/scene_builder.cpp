@@ -224,9 +224,9 @@ void layout_legend(const Legend& lg, int W, int H, Overlay& o) {
 
 Rgb8 viridis(double t) {
   // matplotlib's viridis sampled at t = 0, 0.1, ..., 1.
-  static constexpr unsigned char kTable[11][3] = {
-      {68, 1, 84},    {72, 36, 117},  {65, 68, 135},  {53, 95, 141},  {42, 120, 142}, {33, 145, 140},
-      {34, 168, 132}, {68, 191, 112}, {122, 209, 81}, {189, 223, 38}, {253, 231, 37}};
+  static constexpr unsigned char kTable[11][3] = {{68, 1, 84},    {72, 36, 117},  {65, 68, 135},  {53, 95, 141},
+                                                  {42, 120, 142}, {33, 145, 140}, {34, 168, 132}, {68, 191, 112},
+                                                  {122, 209, 81}, {189, 223, 38}, {253, 231, 37}};
   if (!(t >= 0)) t = 0;  // also NaN
   if (t > 1) t = 1;
   const double x = t * 10;
@@ -415,7 +415,8 @@ void build_scene(const Snapshot& snap, const RenderSettings& st, RenderScene& sc
         if (!std::isfinite(b.absorbed_energy))
           throw InputError("snapshot: body " + std::to_string(b.id) + ": absorbed_energy is not finite");
       const ColorRange r = color_range(snap, st, energy_of, {0, 1000});
-      for (std::size_t i = 0; i < snap.bodies.size(); ++i) colors[i] = viridis(unit_position(snap.bodies[i].absorbed_energy, r, false));
+      for (std::size_t i = 0; i < snap.bodies.size(); ++i)
+        colors[i] = viridis(unit_position(snap.bodies[i].absorbed_energy, r, false));
       lg.kind = Legend::Kind::Continuous;
       lg.title = "energy (J/kg)";
       lg.unit = "J/kg";

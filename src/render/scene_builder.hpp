@@ -16,8 +16,8 @@ namespace breaksim::render {
 
 /// One vertex of an unshared (flat-shaded) triangle, laid out for direct upload (32 bytes).
 struct Vertex {
-  std::array<float, 3> position;  ///< world position (unit: m)
-  std::array<float, 3> normal;    ///< outward unit normal of the face (world)
+  std::array<float, 3> position;      ///< world position (unit: m)
+  std::array<float, 3> normal;        ///< outward unit normal of the face (world)
   std::array<std::uint8_t, 4> color;  ///< RGBA, 8-bit sRGB (alpha 255)
   /// Edge coordinates: component k is 255 on vertex k and 0 on the other two, except that it is
   /// 255 on all three when the triangle edge opposite vertex k is interior to a polygonal face
@@ -32,22 +32,22 @@ struct Mesh {
   /// A body of the snapshot, or the anvil.
   enum class Kind { Body, Anvil };
   Kind kind = Kind::Body;
-  std::int64_t body_id = -1;      ///< BodyState::id, or -1 for the anvil
-  std::size_t first_vertex = 0;   ///< index of its first vertex in RenderScene::vertices
-  std::size_t vertex_count = 0;   ///< 3 x number of triangles
+  std::int64_t body_id = -1;     ///< BodyState::id, or -1 for the anvil
+  std::size_t first_vertex = 0;  ///< index of its first vertex in RenderScene::vertices
+  std::size_t vertex_count = 0;  ///< 3 x number of triangles
   std::size_t triangle_count() const { return vertex_count / 3; }
 };
 
 /// A pinhole camera with OpenGL conventions (right-handed view space, looking down -z; clip
 /// space depth in [-1, 1]).
 struct Camera {
-  Vec3 position = Vec3::Zero();  ///< eye (unit: m)
-  Vec3 target = Vec3::Zero();    ///< point looked at (unit: m)
-  Vec3 up = Vec3::UnitZ();       ///< world up used to orient the image
-  double fov_y = 0.0;            ///< vertical field of view (unit: rad)
-  double aspect = 1.0;           ///< width / height
-  double near_plane = 0.0;       ///< distance to the near clipping plane (unit: m)
-  double far_plane = 0.0;        ///< distance to the far clipping plane (unit: m)
+  Vec3 position = Vec3::Zero();                              ///< eye (unit: m)
+  Vec3 target = Vec3::Zero();                                ///< point looked at (unit: m)
+  Vec3 up = Vec3::UnitZ();                                   ///< world up used to orient the image
+  double fov_y = 0.0;                                        ///< vertical field of view (unit: rad)
+  double aspect = 1.0;                                       ///< width / height
+  double near_plane = 0.0;                                   ///< distance to the near clipping plane (unit: m)
+  double far_plane = 0.0;                                    ///< distance to the far clipping plane (unit: m)
   Eigen::Matrix4d view = Eigen::Matrix4d::Identity();        ///< world -> view (unit: m -> m)
   Eigen::Matrix4d projection = Eigen::Matrix4d::Identity();  ///< view -> clip
 };
@@ -69,10 +69,10 @@ struct Legend {
     Rgb8 color;
   };
   Kind kind = Kind::None;
-  std::string title;           ///< e.g. "sieve size (mm)"
-  std::vector<Entry> entries;  ///< Discrete: one swatch each; Continuous: ticks from min (first) to max (last)
-  double min = 0.0, max = 0.0; ///< Continuous: range of the quantity (its SI unit)
-  std::string unit;            ///< Continuous: SI unit of min/max ("m", "J/kg")
+  std::string title;            ///< e.g. "sieve size (mm)"
+  std::vector<Entry> entries;   ///< Discrete: one swatch each; Continuous: ticks from min (first) to max (last)
+  double min = 0.0, max = 0.0;  ///< Continuous: range of the quantity (its SI unit)
+  std::string unit;             ///< Continuous: SI unit of min/max ("m", "J/kg")
 };
 
 /// 2D overlay primitives in pixels, origin at the top-left corner, y down.
@@ -86,7 +86,7 @@ struct OverlayText {
   int x = 0, y = 0;  ///< top-left corner of the first glyph (unit: px)
   std::string text;  ///< printable ASCII
   Rgb8 color;
-  int scale = 1;     ///< glyph pixel size: each glyph is 5 x 7 cells of scale x scale px
+  int scale = 1;  ///< glyph pixel size: each glyph is 5 x 7 cells of scale x scale px
 };
 /// What is drawn over the 3D image: legend, colour bar, annotations, scale bar.
 struct Overlay {
@@ -101,15 +101,15 @@ struct RenderScene {
   Rgb8 background;
   /// Every triangle vertex of the frame, in one buffer (one upload, no per-body allocation).
   std::vector<Vertex> vertices;
-  std::vector<Mesh> meshes;   ///< bodies in snapshot order, then the anvil (if any)
+  std::vector<Mesh> meshes;  ///< bodies in snapshot order, then the anvil (if any)
   Camera camera;
   Light light;
   double edge_width = 0.0;      ///< (unit: px)
   double edge_darkening = 0.0;  ///< (dimensionless)
   Legend legend;
   std::vector<std::string> annotations;  ///< the annotation lines, as drawn
-  double scale_bar_length = 0.0;  ///< length the scale bar shows, at the target's depth (unit: m); 0 = none
-  Overlay overlay;              ///< legend, annotations and scale bar laid out in pixels
+  double scale_bar_length = 0.0;         ///< length the scale bar shows, at the target's depth (unit: m); 0 = none
+  Overlay overlay;                       ///< legend, annotations and scale bar laid out in pixels
   std::size_t triangle_count() const { return vertices.size() / 3; }
   /// The vertices of mesh i.
   std::span<const Vertex> mesh_vertices(std::size_t i) const {

@@ -35,8 +35,8 @@ std::string to_string(ColorMode mode);
 
 /// Everything that controls how a snapshot becomes an image.
 struct RenderSettings {
-  int width = 1280;   ///< image width (unit: px), 16..8192
-  int height = 720;   ///< image height (unit: px), 16..8192
+  int width = 1280;  ///< image width (unit: px), 16..8192
+  int height = 720;  ///< image height (unit: px), 16..8192
 
   ColorMode color_mode = ColorMode::Parent;  ///< default: by parent particle
   /// Range of the quantitative colour modes, in the mode's SI unit (m for Size, J/kg for Energy).
@@ -45,13 +45,15 @@ struct RenderSettings {
   double color_min = std::numeric_limits<double>::quiet_NaN();
   double color_max = std::numeric_limits<double>::quiet_NaN();
 
-  CameraMode camera_mode = CameraMode::Auto;  ///< default: automatic framing
+  CameraMode camera_mode = CameraMode::Auto;    ///< default: automatic framing
   Vec3 camera_position = Vec3(0.1, -0.1, 0.1);  ///< Explicit mode: eye position (unit: m)
   Vec3 camera_target = Vec3::Zero();            ///< Explicit mode: point looked at (unit: m)
   double fov_y = 0.6981317007977318;            ///< vertical field of view, both modes (unit: rad; default 40 deg), in (0, pi)
-  double auto_azimuth = 0.6108652381980153;     ///< Auto mode: azimuth of the eye about `up`, from the world x axis (unit: rad; default 35 deg)
-  double auto_elevation = 0.4363323129985824;   ///< Auto mode: elevation of the eye above the horizontal (unit: rad; default 25 deg), in (-pi/2, pi/2)
-  bool frame_anvil = true;                      ///< Auto mode: keep the anvil's whole top face in view
+  double auto_azimuth =
+      0.6108652381980153;  ///< Auto mode: azimuth of the eye about `up`, from the world x axis (unit: rad; default 35 deg)
+  double auto_elevation =
+      0.4363323129985824;  ///< Auto mode: elevation of the eye above the horizontal (unit: rad; default 25 deg), in (-pi/2, pi/2)
+  bool frame_anvil = true;  ///< Auto mode: keep the anvil's whole top face in view
 
   Rgb8 background = {242, 244, 247};  ///< background colour (8-bit sRGB)
   /// Direction towards the light, in the camera frame (x right, y up, z towards the viewer);

@@ -33,8 +33,8 @@ struct BodyState {
 /// The anvil (target plate): a box.
 struct AnvilState {
   Vec3 half_extents = Vec3(0.05, 0.05, 0.01);  ///< half sizes along its local axes (unit: m), all > 0
-  Mat3 rotation = Mat3::Identity();              ///< world = rotation * local + translation
-  Vec3 translation = Vec3::Zero();               ///< centre of the box in the world (unit: m)
+  Mat3 rotation = Mat3::Identity();            ///< world = rotation * local + translation
+  Vec3 translation = Vec3::Zero();             ///< centre of the box in the world (unit: m)
 };
 
 /// The scene at one instant.

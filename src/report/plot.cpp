@@ -29,8 +29,16 @@ constexpr int kPaletteSize = 10;
 constexpr int kBackground = 0, kForeground = 1, kGrid = 2, kFirstSeriesColour = 3;
 // Colour-blind-friendly categorical palette (the "tab10" colours).
 constexpr std::array<std::array<PLINT, 3>, kPaletteSize> kPalette = {{
-    {31, 119, 180}, {255, 127, 14}, {44, 160, 44}, {214, 39, 40}, {148, 103, 189},
-    {140, 86, 75}, {227, 119, 194}, {127, 127, 127}, {188, 189, 34}, {23, 190, 207},
+    {31, 119, 180},
+    {255, 127, 14},
+    {44, 160, 44},
+    {214, 39, 40},
+    {148, 103, 189},
+    {140, 86, 75},
+    {227, 119, 194},
+    {127, 127, 127},
+    {188, 189, 34},
+    {23, 190, 207},
 }};
 // Marker: an open circle (Hershey glyph, drawn as Unicode by the cairo driver); error bars
 // stay visible through it.
@@ -89,13 +97,12 @@ void validate(const Chart& c, const std::string& where) {
     const std::string w = where + ", " + series_name(s, k);
     if (s.x.empty()) throw InputError(w + ": the series has no points");
     if (s.x.size() != s.y.size()) {
-      throw InputError(w + ": " + std::to_string(s.x.size()) + " x values but " + std::to_string(s.y.size()) +
-                       " y values");
+      throw InputError(w + ": " + std::to_string(s.x.size()) + " x values but " + std::to_string(s.y.size()) + " y values");
     }
     const bool bars = !s.y_low.empty() || !s.y_high.empty();
     if (bars && (s.y_low.size() != s.y.size() || s.y_high.size() != s.y.size())) {
-      throw InputError(w + ": error bars need y_low and y_high of the length of y (" + std::to_string(s.y.size()) +
-                       "), got " + std::to_string(s.y_low.size()) + " and " + std::to_string(s.y_high.size()));
+      throw InputError(w + ": error bars need y_low and y_high of the length of y (" + std::to_string(s.y.size()) + "), got " +
+                       std::to_string(s.y_low.size()) + " and " + std::to_string(s.y_high.size()));
     }
     if (s.style != Series::Line && s.style != Series::Points && s.style != Series::LinePoints) {
       throw InputError(w + ": unknown style");
@@ -182,11 +189,10 @@ void draw_legend(const Chart& c) {
   PLFLT w = 0, h = 0;
   pllsty(1);
   plwidth(1.0);
-  pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, position, 0.02, 0.03, 0.08, kBackground,
-           kForeground, 1, 0, 0, n, opt.data(), 1.0, 0.9, 2.0, 0.0, text_colours.data(), text.data(),
-           box_colours.data(), box_patterns.data(), box_scales.data(), box_widths.data(), colours.data(),
-           styles.data(), widths.data(), colours.data(), symbol_scales.data(), symbol_numbers.data(),
-           symbols.data());
+  pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, position, 0.02, 0.03, 0.08, kBackground, kForeground, 1, 0, 0,
+           n, opt.data(), 1.0, 0.9, 2.0, 0.0, text_colours.data(), text.data(), box_colours.data(), box_patterns.data(),
+           box_scales.data(), box_widths.data(), colours.data(), styles.data(), widths.data(), colours.data(),
+           symbol_scales.data(), symbol_numbers.data(), symbols.data());
 }
 
 // Draws one validated chart into subpage `page` (1-based).
@@ -311,8 +317,7 @@ private:
   fs::path path_;
 };
 
-void render(const std::vector<Chart>& charts, int rows, int cols, const std::string& path, int width_px,
-            int height_px) {
+void render(const std::vector<Chart>& charts, int rows, int cols, const std::string& path, int width_px, int height_px) {
   if (path.empty()) throw InputError("plot: empty output path");
   if (width_px < 16 || height_px < 16 || width_px > 8192 || height_px > 8192) {
     throw InputError(path + ": image size " + std::to_string(width_px) + "x" + std::to_string(height_px) +
@@ -321,8 +326,8 @@ void render(const std::vector<Chart>& charts, int rows, int cols, const std::str
   if (rows < 1 || cols < 1) throw InputError(path + ": a grid needs at least one row and one column");
   if (charts.empty()) throw InputError(path + ": no chart to draw");
   if (charts.size() > static_cast<size_t>(rows) * static_cast<size_t>(cols)) {
-    throw InputError(path + ": " + std::to_string(charts.size()) + " charts do not fit a " + std::to_string(rows) +
-                     "x" + std::to_string(cols) + " grid");
+    throw InputError(path + ": " + std::to_string(charts.size()) + " charts do not fit a " + std::to_string(rows) + "x" +
+                     std::to_string(cols) + " grid");
   }
   for (size_t i = 0; i < charts.size(); ++i) validate(charts[i], path + ": " + chart_name(charts[i], i, charts.size()));
 
@@ -335,7 +340,7 @@ void render(const std::vector<Chart>& charts, int rows, int cols, const std::str
   std::lock_guard<std::mutex> lock(plplot_mutex());
   if (!driver_available()) {
     throw EnvironmentError(path + ": the PLplot driver \"" + kDriver +
-                     "\" is not installed (apt-get install plplot-driver-cairo, or run scripts/setup.sh)");
+                           "\" is not installed (apt-get install plplot-driver-cairo, or run scripts/setup.sh)");
   }
 
   static std::atomic<unsigned long> counter{0};
@@ -385,15 +390,13 @@ void write_png(const Chart& chart, const std::string& path, int width_px, int he
   render({chart}, 1, 1, path, width_px, height_px);
 }
 
-void write_png_grid(const std::vector<Chart>& charts, int rows, int cols, const std::string& path, int width_px,
-                    int height_px) {
+void write_png_grid(const std::vector<Chart>& charts, int rows, int cols, const std::string& path, int width_px, int height_px) {
   render(charts, rows, cols, path, width_px, height_px);
 }
 
 std::vector<std::size_t> pareto_front(const std::vector<double>& cost, const std::vector<double>& error) {
   if (cost.size() != error.size()) {
-    throw InputError("pareto_front: " + std::to_string(cost.size()) + " costs but " + std::to_string(error.size()) +
-                     " errors");
+    throw InputError("pareto_front: " + std::to_string(cost.size()) + " costs but " + std::to_string(error.size()) + " errors");
   }
   for (size_t i = 0; i < cost.size(); ++i) {
     if (!std::isfinite(cost[i]) || !std::isfinite(error[i])) {

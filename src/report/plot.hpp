@@ -29,17 +29,17 @@ struct Series {
     Points,      ///< a marker at each point
     LinePoints,  ///< both
   };
-  std::string label;           ///< legend entry; empty: not in the legend
-  std::vector<double> x, y;    ///< data, same length >= 1, finite (positive on a log axis)
+  std::string label;         ///< legend entry; empty: not in the legend
+  std::vector<double> x, y;  ///< data, same length >= 1, finite (positive on a log axis)
   /// Optional vertical error bars (e.g. a 95 % interval): both empty, or both the length of y,
   /// finite, y_low[i] <= y_high[i] (positive on a log y axis).
   std::vector<double> y_low, y_high;
-  Style style = Line;          ///< drawing style
+  Style style = Line;  ///< drawing style
   /// Colour: index into the report palette (0 blue, 1 orange, 2 green, 3 red, 4 purple,
   /// 5 brown, 6 pink, 7 grey, 8 olive, 9 cyan; taken modulo 10). Negative: the series'
   /// position in Chart::series.
   int colour_index = -1;
-  bool dashed = false;         ///< dashed line (Line, LinePoints)
+  bool dashed = false;  ///< dashed line (Line, LinePoints)
 };
 
 /// Where the legend goes: inside the plot area at a corner, or nowhere.
@@ -58,7 +58,7 @@ struct Chart {
   /// Axis ranges; unset: from the data (with error bars), padded by 5 % of the span (in decades
   /// on a log axis, widened to whole decades when no decade would be inside).
   std::optional<AxisRange> x_range, y_range;
-  std::vector<Series> series;  ///< at least one, each with at least one point
+  std::vector<Series> series;                        ///< at least one, each with at least one point
   LegendPosition legend = LegendPosition::TopRight;  ///< ignored if no series has a label
 };
 
@@ -73,8 +73,8 @@ void write_png(const Chart& chart, const std::string& path, int width_px = 1000,
 /// Renders several charts as panels of one PNG, `rows` x `cols`, filled row by row
 /// (charts.size() <= rows * cols; unused cells stay blank). Same validation, atomicity and
 /// errors as write_png(); width_px x height_px is the size of the whole image.
-void write_png_grid(const std::vector<Chart>& charts, int rows, int cols, const std::string& path,
-                    int width_px = 1600, int height_px = 1200);
+void write_png_grid(const std::vector<Chart>& charts, int rows, int cols, const std::string& path, int width_px = 1600,
+                    int height_px = 1200);
 
 /// Indices of the Pareto-optimal points when both `cost` and `error` are minimised: the points
 /// that no other point dominates (no worse in both, better in one). Identical points are all

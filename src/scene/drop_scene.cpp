@@ -44,8 +44,8 @@ void apply_impact(DropScene& sc, const ImpactChoice& c, const std::string& where
   if (given > 0 || !(sc.nominal_energy > 0)) {
     if (!(E > 0) || !(E < Emax)) {
       std::ostringstream msg;
-      msg << where << ": impact energy " << E << " J/kg is outside the model's range (0, " << Emax << ") J/kg for "
-          << m.name << " at " << L * 1e3 << " mm";
+      msg << where << ": impact energy " << E << " J/kg is outside the model's range (0, " << Emax << ") J/kg for " << m.name
+          << " at " << L * 1e3 << " mm";
       throw InputError(msg.str());
     }
   }
@@ -94,17 +94,17 @@ void read_settings(TomlReader& r, sim::SimSettings& s) {
     if (const auto* m = std::get_if<double sim::SimSettings::*>(&f.member)) {
       const std::optional<double> v =
           f.dimension == Dimension::Dimensionless ? r.number_opt(key) : r.quantity_opt(key, f.dimension);
-      if (v) s.**m = *v;
+      if (v) s.** m = *v;
     } else if (const auto* im = std::get_if<int sim::SimSettings::*>(&f.member)) {
       if (auto v = r.integer_opt(key)) {
         const long long lo = f.zero_allowed ? 0 : static_cast<long long>(f.lo), hi = static_cast<long long>(f.hi);
         if (*v < lo || *v > hi) {
           throw InputError(r.at(key) + ": must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
         }
-        s.**im = static_cast<int>(*v);
+        s.** im = static_cast<int>(*v);
       }
     } else if (const auto* bm = std::get_if<bool sim::SimSettings::*>(&f.member)) {
-      if (auto v = r.boolean_opt(key)) s.**bm = *v;
+      if (auto v = r.boolean_opt(key)) s.** bm = *v;
     } else if (const auto* c = std::get_if<sim::SettingChoice>(&f.member)) {
       if (auto v = r.string_opt(key)) {
         if (!c->set(s, *v)) throw InputError(r.at(key) + ": expected " + c->choices());
@@ -142,8 +142,8 @@ void check_run_length(const sim::DropSpec& spec, bool allow, const std::string& 
   if (allow || n <= kMaxEstimatedSteps) return;
   std::ostringstream m;
   m << "time_limit/after: the run may take up to " << std::setprecision(3) << n << " steps (" << spec.count
-    << " drops, time limit " << spec.time_limit << " s, after " << spec.after << " s), above the bound of "
-    << kMaxEstimatedSteps << " (about half an hour); shorten time_limit or after, lower count, or add " << flag;
+    << " drops, time limit " << spec.time_limit << " s, after " << spec.after << " s), above the bound of " << kMaxEstimatedSteps
+    << " (about half an hour); shorten time_limit or after, lower count, or add " << flag;
   throw InputError(m.str());
 }
 

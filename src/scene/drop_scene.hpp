@@ -10,17 +10,17 @@ namespace breaksim::scene {
 
 /// A drop scene ready to run.
 struct DropScene {
-  sim::DropSpec spec;                 ///< SI units
-  std::string shape_name = "ore";     ///< "ore", "cube", "sphere" or a mesh path
-  double nominal_energy = 0.0;        ///< v^2/2 at impact (unit: J/kg)
-  std::string out_dir = "results/drop";  ///< default output folder
-  double vtk_interval = 0.0;          ///< VTK snapshot interval; 0 = not given (unit: s)
-  std::string vtk_dir;                ///< VTK output folder ([output] vtk); empty = none
+  sim::DropSpec spec;                       ///< SI units
+  std::string shape_name = "ore";           ///< "ore", "cube", "sphere" or a mesh path
+  double nominal_energy = 0.0;              ///< v^2/2 at impact (unit: J/kg)
+  std::string out_dir = "results/drop";     ///< default output folder
+  double vtk_interval = 0.0;                ///< VTK snapshot interval; 0 = not given (unit: s)
+  std::string vtk_dir;                      ///< VTK output folder ([output] vtk); empty = none
   std::string source = "built-in default";  ///< where it came from, for reports
-  std::string warning;                ///< e.g. a non-convex mesh replaced by its hull
+  std::string warning;                      ///< e.g. a non-convex mesh replaced by its hull
   /// Camera for frames ([camera] table); unset: automatic framing.
   std::optional<Vec3> camera_position, camera_target;  ///< (unit: m)
-  double camera_fov = 0.0;            ///< vertical field of view; 0 = the renderer's default (unit: rad)
+  double camera_fov = 0.0;                             ///< vertical field of view; 0 = the renderer's default (unit: rad)
 };
 
 /// The built-in default: copper ore, 5.47 mm, the generic ore shape, 48 drops at the energy of

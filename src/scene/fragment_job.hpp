@@ -26,11 +26,11 @@ struct FragmentJob {
 /// A checked job, ready for fragmenter::fragment(request, settings).
 struct PreparedFragment {
   model::Material material;
-  double size = 0.0;                       ///< (unit: m)
-  double t10 = 0.0;                        ///< target t10 (mass %)
-  fragmenter::FragmentRequest request;     ///< parent scaled to `size`, the model's progeny target
-  fragmenter::FragmenterSettings settings; ///< defaults with the job's d_min
-  std::string warning;                     ///< e.g. a non-convex mesh replaced by its hull
+  double size = 0.0;                        ///< (unit: m)
+  double t10 = 0.0;                         ///< target t10 (mass %)
+  fragmenter::FragmentRequest request;      ///< parent scaled to `size`, the model's progeny target
+  fragmenter::FragmenterSettings settings;  ///< defaults with the job's d_min
+  std::string warning;                      ///< e.g. a non-convex mesh replaced by its hull
 };
 
 /// Loads the material and the shape and checks every field; throws InputError naming the option.

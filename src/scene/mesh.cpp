@@ -110,7 +110,8 @@ LoadedShape load_mesh(const std::string& path) {
     if (inserted) unique.push_back(v);
     remap[i] = it->second;
   }
-  for (auto& f : surface.faces) for (int& i : f) i = remap[i];
+  for (auto& f : surface.faces)
+    for (int& i : f) i = remap[i];
   surface.vertices = unique;
 
   const std::string why = check_convex_polyhedron(surface, 1e-6);

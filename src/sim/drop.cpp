@@ -166,8 +166,7 @@ LaneExecutor* g_executor = nullptr;
 
 void set_lane_executor(LaneExecutor* executor) { g_executor = executor; }
 
-LaneOutput run_timed_lane(const std::vector<DropSpec>& specs, const LaneJob& job,
-                          std::chrono::steady_clock::time_point t0) {
+LaneOutput run_timed_lane(const std::vector<DropSpec>& specs, const LaneJob& job, std::chrono::steady_clock::time_point t0) {
   using SteadyClock = std::chrono::steady_clock;
   const DropSpec& spec = specs[job.spec];
   LaneOutput x;

@@ -50,23 +50,23 @@ struct LaneSnapshot {
 /// Result for one dropped particle.
 struct DropParticle {
   int lane = 0;
-  bool broken = false;                 ///< broke at its first impact
-  int events = 0;                      ///< stressing events in its lane
-  double absorbed_specific_energy = 0; ///< specific energy of its first impact (unit: J/kg)
-  double fracture_energy = 0;          ///< its sampled fracture energy E_0 (unit: J/kg)
-  double mass = 0;                     ///< (unit: kg)
-  double t10_target = 0;               ///< model t10 of the breakage (mass %); 0 if unbroken
-  double t10 = 0;                      ///< realised t10 of its progeny, fragments + fines (mass %)
-  double t10_resolved = 0;             ///< realised t10 of its fragments only (mass %)
-  int fragments = 0;                   ///< bodies descending from it at the end
+  bool broken = false;                                ///< broke at its first impact
+  int events = 0;                                     ///< stressing events in its lane
+  double absorbed_specific_energy = 0;                ///< specific energy of its first impact (unit: J/kg)
+  double fracture_energy = 0;                         ///< its sampled fracture energy E_0 (unit: J/kg)
+  double mass = 0;                                    ///< (unit: kg)
+  double t10_target = 0;                              ///< model t10 of the breakage (mass %); 0 if unbroken
+  double t10 = 0;                                     ///< realised t10 of its progeny, fragments + fines (mass %)
+  double t10_resolved = 0;                            ///< realised t10 of its fragments only (mass %)
+  int fragments = 0;                                  ///< bodies descending from it at the end
   std::vector<double> progeny_sizes, progeny_masses;  ///< fragments at the end (unit: m, kg)
   std::vector<double> fines_sizes, fines_masses;      ///< fines (unit: m, kg)
-  double first_impact_time = -1;       ///< (unit: s)
+  double first_impact_time = -1;                      ///< (unit: s)
   /// Unbroken particles: kinetic energy at the end of the run / at impact (dimensionless).
   double rebound_energy_ratio = 0;
   /// Kinetic energy of all bodies of the lane at the end of the run (unit: J).
   double kinetic_energy_end = 0;
-  double end_time = 0;                 ///< (unit: s)
+  double end_time = 0;  ///< (unit: s)
   std::uint64_t steps = 0;
   std::uint64_t state_hash = 0;
   int max_bodies = 1;
@@ -74,22 +74,22 @@ struct DropParticle {
 
 struct DropResult {
   std::vector<DropParticle> particles;
-  std::vector<std::vector<ContactEvent>> events;      ///< per lane
-  std::vector<std::vector<LaneSnapshot>> snapshots;   ///< per lane, if requested
+  std::vector<std::vector<ContactEvent>> events;           ///< per lane
+  std::vector<std::vector<LaneSnapshot>> snapshots;        ///< per lane, if requested
   double initial_mass = 0, body_mass = 0, fines_mass = 0;  ///< (unit: kg)
-  double mass_error_relative = 0;        ///< |bodies + fines - initial| / initial at the end
-  double max_mass_error_relative = 0;    ///< the largest seen after any step of any lane
-  double kinetic_energy_created = 0;     ///< energy created by integration and replacement (unit: J)
-  double impact_energy = 0;              ///< sum of 1/2 m v^2 at impact (unit: J)
+  double mass_error_relative = 0;                          ///< |bodies + fines - initial| / initial at the end
+  double max_mass_error_relative = 0;                      ///< the largest seen after any step of any lane
+  double kinetic_energy_created = 0;                       ///< energy created by integration and replacement (unit: J)
+  double impact_energy = 0;                                ///< sum of 1/2 m v^2 at impact (unit: J)
   std::uint64_t steps = 0;
-  std::uint64_t state_hash = 0;          ///< combines every lane's hash in lane order
+  std::uint64_t state_hash = 0;  ///< combines every lane's hash in lane order
   double wall_seconds = 0;
-  double lane_seconds = 0;               ///< sum of the lanes' wall times (unit: s)
+  double lane_seconds = 0;  ///< sum of the lanes' wall times (unit: s)
   /// Sum of the lanes' thread CPU times (unit: s): a cost measure that other load on the
   /// machine does not inflate as much as wall time.
   double lane_cpu_seconds = 0;
-  LaneTiming timing;                     ///< summed over lanes (unit: s of CPU)
-  int max_bodies = 0;                    ///< largest body count of a lane
+  LaneTiming timing;   ///< summed over lanes (unit: s of CPU)
+  int max_bodies = 0;  ///< largest body count of a lane
   int total_bodies_end = 0;
   int threads = 1;
 };
@@ -113,8 +113,7 @@ struct LaneOutput {
 };
 
 /// Runs lane `job` of `specs` and times it from `t0` (wall) and by the thread's CPU clock.
-LaneOutput run_timed_lane(const std::vector<DropSpec>& specs, const LaneJob& job,
-                          std::chrono::steady_clock::time_point t0);
+LaneOutput run_timed_lane(const std::vector<DropSpec>& specs, const LaneJob& job, std::chrono::steady_clock::time_point t0);
 
 /// Runs the lanes of a run_drops call somewhere else than on this process's threads (e.g. on
 /// MPI ranks: src/parallel). Results must be those of run_timed_lane, whoever runs them.
@@ -138,8 +137,7 @@ void set_lane_executor(LaneExecutor* executor);
 /// Runs the drops on `threads` threads (0 = all cores). `progress(done, total)` is called
 /// from the calling thread when lanes finish (at most one call per finished lane; may be
 /// empty); the calling thread only waits, so progress never delays the work.
-DropResult run_drop(const DropSpec& spec, int threads = 0,
-                    const std::function<void(int, int)>& progress = {});
+DropResult run_drop(const DropSpec& spec, int threads = 0, const std::function<void(int, int)>& progress = {});
 
 /// Runs several drop tests as one queue of lanes on `threads` threads: no barrier between
 /// specs (e.g. the energies and materials of a validation). Same results per spec as

@@ -30,9 +30,7 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 
 btVector3 vec_bt(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 Vec3 from_bt(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
-btMatrix3x3 mat_bt(const Mat3& m) {
-  return {m(0, 0), m(0, 1), m(0, 2), m(1, 0), m(1, 1), m(1, 2), m(2, 0), m(2, 1), m(2, 2)};
-}
+btMatrix3x3 mat_bt(const Mat3& m) { return {m(0, 0), m(0, 1), m(0, 2), m(1, 0), m(1, 1), m(1, 2), m(2, 0), m(2, 1), m(2, 2)}; }
 Mat3 from_bt(const btMatrix3x3& m) {
   Mat3 r;
   for (int i = 0; i < 3; ++i)
@@ -96,11 +94,11 @@ struct Lane::Impl {
     double rest_time = 0.0;            // s spent below rest thresholds
     // A body that separated from everything flies on in closed form, out of the Bullet world.
     bool ballistic = false;
-    double t_free = 0.0;               // s
+    double t_free = 0.0;                                           // s
     Vec3 x0 = Vec3::Zero(), v0 = Vec3::Zero(), w0 = Vec3::Zero();  // SI at t_free
     Mat3 R0 = Mat3::Identity();
-    double e_ballistic = 0.0;          // J: kinetic + potential at t_free (constant in closed form)
-    btMatrix3x3 basis_at_creation;     // orientation when created (for scripted relaunches)
+    double e_ballistic = 0.0;       // J: kinetic + potential at t_free (constant in closed form)
+    btMatrix3x3 basis_at_creation;  // orientation when created (for scripted relaunches)
     std::unique_ptr<btConvexHullShape> shape;
     std::unique_ptr<btRigidBody> rb;
     // For the step bound and the pair separation bound (sim units): largest distance of a
@@ -147,7 +145,7 @@ struct Lane::Impl {
   double energy_created = 0.0, replacement_created = 0.0, fines_energy = 0.0;
   double last_energy = NAN;
   std::map<std::pair<int, int>, bool> in_contact;  // pairs touching at the last step
-  std::vector<int> touching;                        // per body index: touching anything
+  std::vector<int> touching;                       // per body index: touching anything
   int broken = 0;
   LaneTiming timing;
   std::vector<Body*> by_id;  // id -> body (nullptr once broken)
@@ -274,9 +272,7 @@ struct Lane::Impl {
     return {b.x0 + b.v0 * dt + 0.5 * g * dt * dt, b.v0 + g * dt, b.w0, spin * b.R0};
   }
 
-  bool touches(const Body& b) const {
-    return static_cast<size_t>(b.id) < touching.size() && touching[static_cast<size_t>(b.id)];
-  }
+  bool touches(const Body& b) const { return static_cast<size_t>(b.id) < touching.size() && touching[static_cast<size_t>(b.id)]; }
 
   // Takes bodies that separated from everything out of the Bullet world: they fly on in closed
   // form. Separated: no contact, no other body's box within 10 % of its size, and moving up
@@ -307,9 +303,8 @@ struct Lane::Impl {
       widest = std::max(widest, x.hi.x() - x.lo.x());
       boxes.push_back(x);
     }
-    std::sort(boxes.begin(), boxes.end(), [](const Box& p, const Box& q) {
-      return p.lo.x() < q.lo.x() || (p.lo.x() == q.lo.x() && p.b->id < q.b->id);
-    });
+    std::sort(boxes.begin(), boxes.end(),
+              [](const Box& p, const Box& q) { return p.lo.x() < q.lo.x() || (p.lo.x() == q.lo.x() && p.b->id < q.b->id); });
     for (auto& b : bodies) {
       if (b->ballistic || !b->rb->isActive() || touches(*b)) continue;
       const State st = state(*b);
@@ -367,8 +362,7 @@ struct Lane::Impl {
   // Ballistic bodies carry their energy at release: constant in closed form, no per-step pose.
   double mechanical_energy() const {
     double e = 0;
-    for (const auto& b : bodies)
-      e += b->ballistic ? b->e_ballistic : kinetic_energy(*b) + b->mass * s.gravity * state(*b).x.z();
+    for (const auto& b : bodies) e += b->ballistic ? b->e_ballistic : kinetic_energy(*b) + b->mass * s.gravity * state(*b).x.z();
     return e;
   }
 
@@ -405,8 +399,7 @@ struct Lane::Impl {
     const Vec3 w_body = R.transpose() * w;
     const double ke_parent = 0.5 * b.mass * v.squaredNorm() + 0.5 * w_body.cwiseProduct(w_body).dot(b.inertia_diag);
 
-    fragmenter::FragmentRequest req{b.cell, mat.density,
-                                    model::progeny_distribution(mat, b.size_class, t10, s.progeny_model),
+    fragmenter::FragmentRequest req{b.cell, mat.density, model::progeny_distribution(mat, b.size_class, t10, s.progeny_model),
                                     R.transpose() * (p - c), fragment_seed(seed, static_cast<std::uint64_t>(b.id))};
     fragmenter::FragmenterSettings fs;
     fs.d_min = s.d_min;
@@ -462,7 +455,7 @@ struct Lane::Impl {
   }
 
   struct Touch {
-    int a, b;  // a < b; -1 = anvil (always b)
+    int a, b;                                   // a < b; -1 = anvil (always b)
     Vec3 p = Vec3::Zero(), n = Vec3::Zero();    // sums of points and normals; n pushes a away from b
     Vec3 pj = Vec3::Zero(), nj = Vec3::Zero();  // impulse-weighted sums
     double j = 0.0;                             // total normal impulse (sim units)
@@ -716,7 +709,14 @@ struct Lane::Impl {
     for (const auto& bp : bodies) {
       Body* b = bp.get();
       if (b->ballistic) continue;
-      Item it{b, b->rb->getCenterOfMassPosition(), b->rb->getLinearVelocity(), b->rb->getAngularVelocity(), 0, 0, 0, 0,
+      Item it{b,
+              b->rb->getCenterOfMassPosition(),
+              b->rb->getLinearVelocity(),
+              b->rb->getAngularVelocity(),
+              0,
+              0,
+              0,
+              0,
               b->rb->isActive()};
       it.speed = it.v.length() + it.w.length() * b->radius;
       it.own = it.active ? own_step(*b, it.v, it.w) : INFINITY;
@@ -805,8 +805,8 @@ struct Lane::Impl {
     double dt = std::min(max_dt, s.max_time_step);
     for (const auto& b : bodies) {
       if (b->ballistic || !b->rb->isActive()) continue;
-      const double v = b->rb->getLinearVelocity().length() / units::kVelocity +
-                       0.5 * b->size * b->rb->getAngularVelocity().length();
+      const double v =
+          b->rb->getLinearVelocity().length() / units::kVelocity + 0.5 * b->size * b->rb->getAngularVelocity().length();
       if (v > 0) dt = std::min(dt, s.max_motion_fraction * b->size / v);
     }
     return dt;
@@ -905,8 +905,7 @@ int Lane::add(const InitialBody& ib) {
   Impl::Body& b = impl_->create(ib.shape, Mat3::Identity(), Vec3::Zero(), impl_->mat.density);
   b.origin = b.id;
   b.size_class = ib.size > 0 ? ib.size : b.size;
-  b.E0 = ib.fracture_energy >= 0 ? ib.fracture_energy
-                                 : model::sample_fracture_energy(impl_->mat, b.size_class, impl_->rng);
+  b.E0 = ib.fracture_energy >= 0 ? ib.fracture_energy : model::sample_fracture_energy(impl_->mat, b.size_class, impl_->rng);
   b.En = b.E0;
   b.rb->setLinearVelocity(vec_bt(ib.velocity * units::kVelocity));
   b.rb->setAngularVelocity(vec_bt(ib.angular_velocity));
@@ -980,8 +979,8 @@ bool Lane::quiescent() const {
     if (!impl_->touches(*b) && v.z() >= 0) continue;  // flying away from the anvil: separated
     // Fastest this body can meet anything: its speed, the rim speed of its spin, and the
     // speed a fall from its height adds. A pair of such bodies gives each at most u^2 (J/kg).
-    const double u = v.norm() + b->rb->getAngularVelocity().length() * b->size +
-                     std::sqrt(2.0 * g * std::max(0.0, impl_->centroid(*b).z()));
+    const double u =
+        v.norm() + b->rb->getAngularVelocity().length() * b->size + std::sqrt(2.0 * g * std::max(0.0, impl_->centroid(*b).z()));
     if (u * u >= impl_->s.min_specific_energy) return false;
   }
   return true;

@@ -16,51 +16,51 @@ namespace breaksim::sim {
 
 /// A particle placed in a lane (SI units).
 struct InitialBody {
-  ConvexPolyhedron shape;             ///< in the world frame at t = 0 (unit: m)
-  Vec3 velocity = Vec3::Zero();       ///< of the centroid (unit: m/s)
+  ConvexPolyhedron shape;                ///< in the world frame at t = 0 (unit: m)
+  Vec3 velocity = Vec3::Zero();          ///< of the centroid (unit: m/s)
   Vec3 angular_velocity = Vec3::Zero();  ///< (unit: rad/s)
-  double size = 0.0;                  ///< size class L for the model (unit: m); 0 = its sieve size
+  double size = 0.0;                     ///< size class L for the model (unit: m); 0 = its sieve size
   /// Fracture energy (unit: J/kg); < 0 = sample from P0 at `size` with the lane's generator.
   double fracture_energy = -1.0;
 };
 
 /// A body as reported (SI units).
 struct BodyView {
-  int id = 0;              ///< unique within the lane; original particles are 0..n-1
-  int parent = -1;         ///< id of the body it broke from, -1 for an original particle
-  int origin = 0;          ///< id of the original particle it descends from
-  int generation = 0;      ///< 0 for an original particle, parent's + 1 for fragments
-  double size = 0.0;       ///< sieve size (unit: m)
-  double mass = 0.0;       ///< (unit: kg)
+  int id = 0;                             ///< unique within the lane; original particles are 0..n-1
+  int parent = -1;                        ///< id of the body it broke from, -1 for an original particle
+  int origin = 0;                         ///< id of the original particle it descends from
+  int generation = 0;                     ///< 0 for an original particle, parent's + 1 for fragments
+  double size = 0.0;                      ///< sieve size (unit: m)
+  double mass = 0.0;                      ///< (unit: kg)
   double absorbed_specific_energy = 0.0;  ///< sum over its events (unit: J/kg)
   double fracture_energy = 0.0;           ///< current threshold E_n (unit: J/kg)
   double initial_fracture_energy = 0.0;   ///< E_0 (unit: J/kg)
   bool asleep = false;
-  bool ballistic = false;  ///< separated from everything: flies on in closed form, outside Bullet
-  Vec3 position = Vec3::Zero();           ///< centroid (unit: m)
-  Mat3 rotation = Mat3::Identity();       ///< body frame -> world
-  Vec3 velocity = Vec3::Zero();           ///< (unit: m/s)
-  Vec3 angular_velocity = Vec3::Zero();   ///< (unit: rad/s)
-  ConvexPolyhedron local_shape;           ///< exact cell in the body frame (unit: m)
+  bool ballistic = false;                ///< separated from everything: flies on in closed form, outside Bullet
+  Vec3 position = Vec3::Zero();          ///< centroid (unit: m)
+  Mat3 rotation = Mat3::Identity();      ///< body frame -> world
+  Vec3 velocity = Vec3::Zero();          ///< (unit: m/s)
+  Vec3 angular_velocity = Vec3::Zero();  ///< (unit: rad/s)
+  ConvexPolyhedron local_shape;          ///< exact cell in the body frame (unit: m)
 };
 
 /// One stressing event: one loading of a contact between two bodies (b = -1: the anvil).
 struct ContactEvent {
-  double time = 0.0;                 ///< (unit: s)
+  double time = 0.0;  ///< (unit: s)
   int body_a = 0, body_b = -1;
-  double approach_speed = 0.0;       ///< pre-impact normal approach speed at the contact (unit: m/s)
-  double energy = 0.0;               ///< 1/2 m_eff v_n^2 (unit: J)
-  double specific_energy_a = 0.0;    ///< share of a / mass of a (unit: J/kg)
-  double specific_energy_b = 0.0;    ///< share of b / mass of b (unit: J/kg); 0 for the anvil
+  double approach_speed = 0.0;                         ///< pre-impact normal approach speed at the contact (unit: m/s)
+  double energy = 0.0;                                 ///< 1/2 m_eff v_n^2 (unit: J)
+  double specific_energy_a = 0.0;                      ///< share of a / mass of a (unit: J/kg)
+  double specific_energy_b = 0.0;                      ///< share of b / mass of b (unit: J/kg); 0 for the anvil
   double damage_before_a = 0.0, damage_after_a = 0.0;  ///< 1 - E_n/E_0 (dimensionless)
   double damage_before_b = 0.0, damage_after_b = 0.0;
   bool broke_a = false, broke_b = false;
-  double t10_a = 0.0, t10_b = 0.0;   ///< model t10 of a breakage (mass %)
+  double t10_a = 0.0, t10_b = 0.0;  ///< model t10 of a breakage (mass %)
 };
 
 /// Progeny of a breakage that left the world as fines (below d_min).
 struct FinesRecord {
-  int origin = 0;          ///< original particle
+  int origin = 0;                     ///< original particle
   std::vector<double> sizes, masses;  ///< (unit: m, kg)
 };
 
@@ -101,8 +101,7 @@ public:
   /// `seed` drives every random choice in the lane (fracture energies, fragment seeds). Throws
   /// InputError naming the setting if `settings` is out of range (sim::validate_settings) or the
   /// anvil definition is invalid.
-  Lane(const model::Material& material, const SimSettings& settings, std::uint64_t seed,
-       const AnvilDefinition& anvil = {});
+  Lane(const model::Material& material, const SimSettings& settings, std::uint64_t seed, const AnvilDefinition& anvil = {});
   ~Lane();
   Lane(const Lane&) = delete;
   Lane& operator=(const Lane&) = delete;
@@ -110,16 +109,16 @@ public:
   /// Adds a particle; returns its id. Throws InputError for a non-convex shape.
   int add(const InitialBody& body);
 
-  /// Moves a body's centroid (back into the world if it was flying ballistically) to `position` (unit: m) with `velocity` (unit: m/s) and no
-  /// spin, keeping its orientation or restoring the one it was created with: scripted repeated
-  /// loadings (tests, studies).
+  /// Moves a body's centroid (back into the world if it was flying ballistically) to `position` (unit: m) with `velocity` (unit:
+  /// m/s) and no spin, keeping its orientation or restoring the one it was created with: scripted repeated loadings (tests,
+  /// studies).
   void relaunch(int id, const Vec3& position, const Vec3& velocity, bool initial_orientation = false);
 
   /// Advances one adaptive step (at most `max_dt`, unit: s); returns the step taken (unit: s).
   /// Throws std::runtime_error if a state becomes NaN or the step falls below min_time_step.
   double step(double max_dt);
 
-  double time() const;           ///< simulated time (unit: s)
+  double time() const;  ///< simulated time (unit: s)
   std::uint64_t steps() const;
   std::vector<BodyView> bodies() const;
   /// Number of bodies (in the world, asleep, ballistic or collected) without copying them (unit: count).
@@ -130,9 +129,9 @@ public:
   void set_collect_progeny(bool collect);
   const std::vector<ContactEvent>& events() const;
   const std::vector<FinesRecord>& fines() const;
-  double fines_mass() const;     ///< (unit: kg)
-  double body_mass() const;      ///< (unit: kg)
-  double initial_mass() const;   ///< (unit: kg)
+  double fines_mass() const;    ///< (unit: kg)
+  double body_mass() const;     ///< (unit: kg)
+  double initial_mass() const;  ///< (unit: kg)
   /// Largest |bodies + fines - initial| / initial seen after any step (dimensionless).
   double max_mass_error() const;
   /// Mechanical energy of bodies: kinetic + gravitational potential (z = 0 at the anvil top) (unit: J).

@@ -60,36 +60,35 @@ std::vector<SettingField> make_fields() {
   real("min_time_step", "min_time_step_s", &SimSettings::min_time_step, D::Time, "s", 1e-13, false, inf, false,
        "must be in [1e-13 s, max_time_step]: a smaller step never ends a run",
        "smallest time step; a step needing less ends the run with an error");
-  real("max_motion_fraction", "max_motion_fraction", &SimSettings::max_motion_fraction, D::Dimensionless, "", 0, true,
-       0.5, false, "must be in (0, 0.5]", "largest motion per step, fraction of a body's size");
+  real("max_motion_fraction", "max_motion_fraction", &SimSettings::max_motion_fraction, D::Dimensionless, "", 0, true, 0.5, false,
+       "must be in (0, 0.5]", "largest motion per step, fraction of a body's size");
   choice("step_bound", choice_of<&SimSettings::step_bound, kStepBoundNames>(), "what the step bound is measured against");
   flag("skip_separated_pairs", &SimSettings::skip_separated_pairs, "skip the narrowphase of pairs proven apart");
   flag("anvil_normal_approach", &SimSettings::anvil_normal_approach,
        "over the anvil's top face only the downward speed and spin close a body's gap (off: measured less accurate)");
   integer("solver_iterations", &SimSettings::solver_iterations, 1, 10000, false, "must be in [1, 10000]",
           "constraint solver iterations per step");
-  real("solver_tolerance", "solver_tolerance_m_per_s", &SimSettings::solver_tolerance, D::Velocity, "m/s", 0, false,
-       1.0, false, "must be in [0, 1] m/s", "the solver stops once no contact velocity changes by more");
-  real("restitution", "restitution", &SimSettings::restitution, D::Dimensionless, "", 0, false, 1, false,
-       "must be in [0, 1]", "coefficient of restitution");
+  real("solver_tolerance", "solver_tolerance_m_per_s", &SimSettings::solver_tolerance, D::Velocity, "m/s", 0, false, 1.0, false,
+       "must be in [0, 1] m/s", "the solver stops once no contact velocity changes by more");
+  real("restitution", "restitution", &SimSettings::restitution, D::Dimensionless, "", 0, false, 1, false, "must be in [0, 1]",
+       "coefficient of restitution");
   real("friction", "friction", &SimSettings::friction, D::Dimensionless, "", 0, false, 10, false, "must be in [0, 10]",
        "Coulomb friction coefficient");
   real("margin_fraction", "margin_fraction", &SimSettings::margin_fraction, D::Dimensionless, "", 0, true, 0.1, true,
        "must be in (0, 0.1)", "collision margin, fraction of a body's sieve size");
-  real("restitution_velocity_threshold", "restitution_velocity_threshold_m_per_s",
-       &SimSettings::restitution_velocity_threshold, D::Velocity, "m/s", 0, false, 10, false, "must be in [0, 10] m/s",
-       "below this normal approach speed no restitution");
+  real("restitution_velocity_threshold", "restitution_velocity_threshold_m_per_s", &SimSettings::restitution_velocity_threshold,
+       D::Velocity, "m/s", 0, false, 10, false, "must be in [0, 10] m/s", "below this normal approach speed no restitution");
   integer("max_hull_vertices", &SimSettings::max_hull_vertices, 8, 100000, true, "must be 0 (no cap) or in [8, 100000]",
           "largest vertex count of a fragment's collision hull; 0 = no cap");
-  real("rest_linear_speed", "rest_linear_speed_m_per_s", &SimSettings::rest_linear_speed, D::Velocity, "m/s", 0, false,
-       inf, false, "must be >= 0", "sleeping: linear speed below this");
+  real("rest_linear_speed", "rest_linear_speed_m_per_s", &SimSettings::rest_linear_speed, D::Velocity, "m/s", 0, false, inf,
+       false, "must be >= 0", "sleeping: linear speed below this");
   // Read as a bare number: no angular-velocity unit suffixes.
-  real("rest_angular_speed", "rest_angular_speed_rad_per_s", &SimSettings::rest_angular_speed, D::Dimensionless,
-       "rad/s", 0, false, inf, false, "must be >= 0", "sleeping: and spin below this");
+  real("rest_angular_speed", "rest_angular_speed_rad_per_s", &SimSettings::rest_angular_speed, D::Dimensionless, "rad/s", 0,
+       false, inf, false, "must be >= 0", "sleeping: and spin below this");
   real("rest_time", "rest_time_s", &SimSettings::rest_time, D::Time, "s", 0, false, inf, false, "must be >= 0",
        "sleeping: for this long");
-  real("min_specific_energy", "min_specific_energy_J_per_kg", &SimSettings::min_specific_energy, D::SpecificEnergy,
-       "J/kg", 0, false, inf, false, "must be >= 0", "contact events below this are ignored");
+  real("min_specific_energy", "min_specific_energy_J_per_kg", &SimSettings::min_specific_energy, D::SpecificEnergy, "J/kg", 0,
+       false, inf, false, "must be >= 0", "contact events below this are ignored");
   choice("contact_energy", choice_of<&SimSettings::contact_energy, kContactEnergyNames>(), "energy measure of a contact event");
   real("d_min", "d_min_m", &SimSettings::d_min, D::Length, "m", 0, true, inf, false, "must be positive",
        "smallest fragment kept as a body; smaller progeny goes to the fines");
@@ -98,13 +97,13 @@ std::vector<SettingField> make_fields() {
   choice("progeny", choice_of<&SimSettings::progeny_model, model::kProgenyModelNames>(), "progeny size distribution model");
   flag("inherit_damage", &SimSettings::inherit_damage, "fragments keep the parent's damage");
   choice("spawn_velocity", choice_of<&SimSettings::spawn_velocity, kSpawnVelocityNames>(), "velocity field given to fragments");
-  real("impact_refinement", "impact_refinement", &SimSettings::impact_refinement, D::Dimensionless, "", 0, false, 100,
-       false, "must be in [0, 100]", "refinement of fragment sizes toward the contact point");
+  real("impact_refinement", "impact_refinement", &SimSettings::impact_refinement, D::Dimensionless, "", 0, false, 100, false,
+       "must be in [0, 100]", "refinement of fragment sizes toward the contact point");
   flag("rebreak", &SimSettings::rebreak, "fragments may break again");
-  real("anvil_youngs_modulus", "anvil_youngs_modulus_Pa", &SimSettings::anvil_youngs_modulus, D::Pressure, "Pa", 0,
-       false, inf, false, "must be >= 0 (0 = rigid)", "Young's modulus of the anvil; 0 = rigid");
-  real("anvil_poisson_ratio", "anvil_poisson_ratio", &SimSettings::anvil_poisson_ratio, D::Dimensionless, "", -1, false,
-       0.5, true, "must be in [-1, 0.5)", "Poisson's ratio of the anvil");
+  real("anvil_youngs_modulus", "anvil_youngs_modulus_Pa", &SimSettings::anvil_youngs_modulus, D::Pressure, "Pa", 0, false, inf,
+       false, "must be >= 0 (0 = rigid)", "Young's modulus of the anvil; 0 = rigid");
+  real("anvil_poisson_ratio", "anvil_poisson_ratio", &SimSettings::anvil_poisson_ratio, D::Dimensionless, "", -1, false, 0.5,
+       true, "must be in [-1, 0.5)", "Poisson's ratio of the anvil");
   real("gravity", "gravity_m_per_s2", &SimSettings::gravity, D::Acceleration, "m/s^2", 0, false, 1e4, false,
        "must be in [0, 10^4] m/s^2", "gravity along -z");
   return f;

@@ -154,8 +154,8 @@ struct SettingField {
   /// Range of numbers: lo/hi (inclusive unless open); every real must also be finite.
   double lo = -1e308, hi = 1e308;
   bool lo_open = false, hi_open = false;
-  bool zero_allowed = false;  ///< 0 is accepted outside [lo, hi] (e.g. "no cap")
-  const char* range = "";     ///< the range as a message gives it ("must be ...")
+  bool zero_allowed = false;      ///< 0 is accepted outside [lo, hi] (e.g. "no cap")
+  const char* range = "";         ///< the range as a message gives it ("must be ...")
   bool in_settings_table = true;  ///< read from [settings] (d_min is a scene key)
   const char* doc = "";
 };

@@ -21,7 +21,6 @@ double thread_cpu_ms() {
   return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
 }
 
-
 }  // namespace
 
 Vec3 random_surface_point(const ConvexPolyhedron& p, std::uint64_t seed) {

@@ -25,7 +25,7 @@ struct FragmentStudySetup {
   ConvexPolyhedron parent;  ///< scaled to sieve size `size` (unit: m)
   double size = 0;          ///< parent sieve size L (unit: m)
   fragmenter::FragmenterSettings settings;
-  int seeds = 20;           ///< seeds 1..seeds per case
+  int seeds = 20;              ///< seeds 1..seeds per case
   bool random_impact = false;  ///< impact at a random surface point per seed (as in a drop)
 };
 
@@ -39,14 +39,14 @@ struct FragmentCell {
 
 /// Results of one case over the seeds.
 struct FragmentCaseResult {
-  std::vector<double> sieves;    ///< fine grid (unit: m)
-  std::vector<double> target;    ///< model passing at each sieve (mass %)
-  std::vector<double> mean;      ///< mean over the seeds of the passing, fragments + fines (mass %)
-  std::vector<double> spread_sd; ///< seed-to-seed standard deviation (points); 0 with one seed
-  double max_mean_error = 0;     ///< max |mean - target| (points)
-  double at_size_over_L = 0;     ///< where it is
-  double mean_t10_error = 0;     ///< |mean t10 - target t10| (points)
-  double max_spread_sd = 0;      ///< (points)
+  std::vector<double> sieves;        ///< fine grid (unit: m)
+  std::vector<double> target;        ///< model passing at each sieve (mass %)
+  std::vector<double> mean;          ///< mean over the seeds of the passing, fragments + fines (mass %)
+  std::vector<double> spread_sd;     ///< seed-to-seed standard deviation (points); 0 with one seed
+  double max_mean_error = 0;         ///< max |mean - target| (points)
+  double at_size_over_L = 0;         ///< where it is
+  double mean_t10_error = 0;         ///< |mean t10 - target t10| (points)
+  double max_spread_sd = 0;          ///< (points)
   double mean_single_max_error = 0;  ///< mean over the seeds of each seed's max error (points)
   double mean_fragments = 0, mean_fines_percent = 0, mean_tessellations = 0, mean_tessellation_equivalents = 0;
   double mean_cpu_ms = 0, median_cpu_ms = 0;  ///< CPU time of one parent (unit: ms)

@@ -50,7 +50,8 @@ ProgenyPsd progeny_psd(const scene::DropScene& sc, const sim::DropResult& r) {
       sz.insert(sz.end(), p.fines_sizes.begin(), p.fines_sizes.end());
       ms.insert(ms.end(), p.fines_masses.begin(), p.fines_masses.end());
       const std::vector<double> pi = passing_of(out.sieves, sz, ms);
-      for (size_t k = 0; k < out.sieves.size(); ++k) ss[k] += p.mass * p.mass * (pi[k] - out.passing[k]) * (pi[k] - out.passing[k]);
+      for (size_t k = 0; k < out.sieves.size(); ++k)
+        ss[k] += p.mass * p.mass * (pi[k] - out.passing[k]) * (pi[k] - out.passing[k]);
       msum += p.mass;
     }
     const double n = out.broken;

@@ -14,8 +14,7 @@
 
 namespace breaksim::study {
 
-Errors evaluate(const std::vector<model::Material>& mats, const Config& c, int particles, int energy_count,
-                std::uint64_t seed) {
+Errors evaluate(const std::vector<model::Material>& mats, const Config& c, int particles, int energy_count, std::uint64_t seed) {
   Errors e;
   scene::DropScene base = scene::default_drop_scene();
   base.spec.seed = seed;
@@ -57,8 +56,8 @@ void score_against_reference(Errors& e, const Errors& reference) {
   e.normalised = std::max({e.breakage_deviation / 1.0, e.t10_error / 0.5, e.psd_gap / 2.0, e.rebound_error / 0.01});
 }
 
-std::vector<FollowStats> run_followup(const std::vector<model::Material>& mats, const sim::SimSettings& settings,
-                                      int particles, std::uint64_t seed, double after) {
+std::vector<FollowStats> run_followup(const std::vector<model::Material>& mats, const sim::SimSettings& settings, int particles,
+                                      std::uint64_t seed, double after) {
   std::vector<sim::DropSpec> specs;
   for (const model::Material& m : mats) {
     scene::DropScene sc = scene::default_drop_scene();

@@ -38,8 +38,7 @@ struct Errors {
 
 /// Reduced validation of `mats` with the default scene and `c`'s settings: `energy_count`
 /// energies per material, `particles` drops each, first impacts only.
-Errors evaluate(const std::vector<model::Material>& mats, const Config& c, int particles, int energy_count,
-                std::uint64_t seed);
+Errors evaluate(const std::vector<model::Material>& mats, const Config& c, int particles, int energy_count, std::uint64_t seed);
 
 /// Sets e.rebound_error and e.normalised (targets: 1 CI half-width, 0.5 t10 points, 2 PSD points,
 /// 0.01 of rebound energy ratio).
@@ -49,25 +48,25 @@ void score_against_reference(Errors& e, const Errors& reference);
 /// follow-up"): a setting is within them when every normalised error is <= 1. Counts and
 /// energies are pooled over the materials; the distribution gap is the largest.
 namespace followup_tolerance {
-inline constexpr double kTolPsdPoints = 2.0;        ///< final progeny distribution (fragments + fines)
-inline constexpr double kTolSecondaryEvents = 0.15; ///< number of secondary events, relative
-inline constexpr double kTolSecondaryEnergy = 0.10; ///< their total energy, relative
-inline constexpr double kTolRebreaks = 0.25;        ///< re-breakages, relative to max(reference, 4)
-inline constexpr double kTolKinetic = 0.05;         ///< kinetic energy at the end, relative
-inline constexpr double kTolCreated = 1e-3;         ///< energy created / impact energy (the hard cases' solver bound)
+inline constexpr double kTolPsdPoints = 2.0;         ///< final progeny distribution (fragments + fines)
+inline constexpr double kTolSecondaryEvents = 0.15;  ///< number of secondary events, relative
+inline constexpr double kTolSecondaryEnergy = 0.10;  ///< their total energy, relative
+inline constexpr double kTolRebreaks = 0.25;         ///< re-breakages, relative to max(reference, 4)
+inline constexpr double kTolKinetic = 0.05;          ///< kinetic energy at the end, relative
+inline constexpr double kTolCreated = 1e-3;          ///< energy created / impact energy (the hard cases' solver bound)
 }  // namespace followup_tolerance
 
 /// Statistics of the follow-up drops of one material (or, from totals(), of all).
 struct FollowStats {
-  std::vector<double> sieves, passing;  ///< final progeny, fragments + fines (unit: m, mass %)
-  int secondary_events = 0;             ///< events after each lane's first
-  double secondary_energy = 0;          ///< (unit: J)
-  int rebreaks = 0;                     ///< breakages after each lane's first event
+  std::vector<double> sieves, passing;              ///< final progeny, fragments + fines (unit: m, mass %)
+  int secondary_events = 0;                         ///< events after each lane's first
+  double secondary_energy = 0;                      ///< (unit: J)
+  int rebreaks = 0;                                 ///< breakages after each lane's first event
   double kinetic_end = 0, impact = 0, created = 0;  ///< (unit: J)
-  double mass_error = 0;                ///< largest relative mass error
-  double wall = 0, cpu = 0;             ///< (unit: s)
+  double mass_error = 0;                            ///< largest relative mass error
+  double wall = 0, cpu = 0;                         ///< (unit: s)
   std::uint64_t steps = 0;
-  int broken_first = 0;                 ///< particles broken at their first impact
+  int broken_first = 0;  ///< particles broken at their first impact
 };
 
 struct FollowConfig {
@@ -79,7 +78,7 @@ struct FollowConfig {
 struct FollowErrors {
   double psd = 0;  ///< largest gap of the final distribution over the materials (points)
   double events = 0, energy = 0, rebreaks = 0, kinetic = 0;
-  double created = 0;  ///< energy created / impact energy
+  double created = 0;     ///< energy created / impact energy
   double normalised = 0;  ///< max of each error over its tolerance
 };
 
@@ -89,8 +88,8 @@ std::vector<FollowConfig> default_followup_grid();
 sim::SimSettings followup_reference(const sim::SimSettings& s);
 /// Drops at P0 = 50 % of each material (default scene, `particles` each, on 2 threads) followed
 /// for `after` (unit: s) past the first impact, one entry per material.
-std::vector<FollowStats> run_followup(const std::vector<model::Material>& mats, const sim::SimSettings& settings,
-                                      int particles, std::uint64_t seed, double after);
+std::vector<FollowStats> run_followup(const std::vector<model::Material>& mats, const sim::SimSettings& settings, int particles,
+                                      std::uint64_t seed, double after);
 
 /// Counts and energies summed over the materials (mass error: the largest; wall: the last).
 FollowStats totals(const std::vector<FollowStats>& v);

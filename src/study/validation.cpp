@@ -165,8 +165,8 @@ PooledPsdGap pooled_psd_gap(const MaterialResult& res) {
   return {g, nb};
 }
 
-MaterialResult run_validation(const scene::DropScene& base, const std::vector<double>& energies, int particles,
-                              int threads, const std::function<void(int, int)>& progress) {
+MaterialResult run_validation(const scene::DropScene& base, const std::vector<double>& energies, int particles, int threads,
+                              const std::function<void(int, int)>& progress) {
   return std::move(run_validations({base}, {energies}, particles, threads, progress).front());
 }
 
@@ -182,8 +182,7 @@ ValidationPlan plan_validation(const scene::DropScene& base, const std::vector<s
   for (const std::string& name : materials) {
     plan.materials.push_back(scene::load_material(name));
     if (!files.insert(safe_file_name(plan.materials.back().name)).second) {
-      throw InputError("--materials: two materials named '" + plan.materials.back().name +
-                       "' (their outputs would collide)");
+      throw InputError("--materials: two materials named '" + plan.materials.back().name + "' (their outputs would collide)");
     }
   }
   for (const model::Material& m : plan.materials) {

@@ -14,7 +14,7 @@ namespace breaksim::study {
 
 /// Statistics of the drops at one nominal energy.
 struct EnergyRow {
-  double nominal_energy = 0;        ///< v^2/2 (unit: J/kg)
+  double nominal_energy = 0;  ///< v^2/2 (unit: J/kg)
   int particles = 0, broken = 0;
   double absorbed_mean = 0, absorbed_sd = 0;  ///< specific energy of the first impact (unit: J/kg)
   double fraction_broken = 0;
@@ -25,10 +25,10 @@ struct EnergyRow {
   double t10 = 0, t10_resolved = 0;    ///< progeny (fragments + fines / fragments only) (mass %)
   double model_t10 = 0;                ///< mass-weighted model t10 at the breaking energies (mass %)
   double max_psd_error_points = 0;
-  bool psd_consistent = true;          ///< every size within max(2 points, 1.96 standard errors)
+  bool psd_consistent = true;                          ///< every size within max(2 points, 1.96 standard errors)
   std::vector<double> sieves, model_passing, passing;  ///< progeny distribution (m, %)
   double mass_error_relative = 0;
-  double rebound_energy_ratio = 0;     ///< mean over unbroken particles (dimensionless)
+  double rebound_energy_ratio = 0;  ///< mean over unbroken particles (dimensionless)
   double wall_seconds = 0;
   std::uint64_t steps = 0;
 };
@@ -65,8 +65,8 @@ std::vector<double> validation_energies(const model::Material& m, double size, i
 
 /// Runs the drops of `base` (its material, shape, size, settings, seed) at each energy.
 /// `progress(drops done, drops total)` may be empty.
-MaterialResult run_validation(const scene::DropScene& base, const std::vector<double>& energies, int particles,
-                              int threads, const std::function<void(int, int)>& progress);
+MaterialResult run_validation(const scene::DropScene& base, const std::vector<double>& energies, int particles, int threads,
+                              const std::function<void(int, int)>& progress);
 
 /// The same for several materials (one base scene and energy list each) as one queue of drops:
 /// no barrier between energies or materials. `wall_seconds` of a row is the sum of its lanes'

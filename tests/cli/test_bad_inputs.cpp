@@ -123,13 +123,15 @@ void write_fixtures(const fs::path& dir) {
   put("garbage.ply", garbage);
   put("garbage.toml", garbage);
   // Found by the fuzzer (tests/fuzz): assimp looped for ever on this PLY header.
-  put("hang.ply", "ply\nformat ascii 1.0\nelement vertex 4\nprpoerty float x\nproperty float y\nproperty float z\n"
-                  "element face 4\nproperty list uchar int vertend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n"
-                  "3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  put("hang.ply",
+      "ply\nformat ascii 1.0\nelement vertex 4\nprpoerty float x\nproperty float y\nproperty float z\n"
+      "element face 4\nproperty list uchar int vertend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n"
+      "3 0 1 3\n3 0 3 2\n3 1 2 3\n");
   // Found by the fuzzer: assimp's Triangulate step aborted (SIGABRT) on this PLY body.
-  put("abort.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
-                   "element face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
-                   "3 0 2 1\n3 0 1 3\n3oat x\nproperty float y\nproperty float z\nelement face 4\nproper 0 3 2\n3 1 2 3");
+  put("abort.ply",
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+      "3 0 2 1\n3 0 1 3\n3oat x\nproperty float y\nproperty float z\nelement face 4\nproper 0 3 2\n3 1 2 3");
   put("user/notes.txt", "a file the user wrote\n");
   put("file.txt", "a regular file\n");
   put("copper.toml", derived_material("COPPER"));
@@ -166,8 +168,8 @@ TEST_P(BadInputCorpus, EveryCaseExitsWithItsCodeAndLeavesNothing) {
   std::vector<Case> cases;
   for (size_t i = 0; i < all.size(); ++i)
     if (static_cast<int>(i % kShards) == GetParam()) cases.push_back(all[i]);
-  const fs::path root = fs::temp_directory_path() /
-                        ("breaksim_corpus_" + std::to_string(::getpid()) + "_" + std::to_string(GetParam()));
+  const fs::path root =
+      fs::temp_directory_path() / ("breaksim_corpus_" + std::to_string(::getpid()) + "_" + std::to_string(GetParam()));
   fs::remove_all(root);
   int handled = 0;
   for (const Case& c : cases) {

@@ -141,9 +141,19 @@ TEST(CliFragment, BadInputExitsTwoAndLeavesNoFolder) {
     o << "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\nf 1 3 2\nf 1 4 3\n";
   }
   const char* bad[] = {
-      "--t10 0", "--t10 100", "--t10 -3", "--energy 0", "--energy 5000", "--energy 445 --t10 5", "",
-      "--t10 5 --d-min 6mm", "--t10 5 --d-min 0", "--t10 5 --mesh /nonexistent.obj", "--t10 5 --material granite",
-      "--t10 5 --impact 1,2", "--t10 5 --impact 1,0,0",
+      "--t10 0",
+      "--t10 100",
+      "--t10 -3",
+      "--energy 0",
+      "--energy 5000",
+      "--energy 445 --t10 5",
+      "",
+      "--t10 5 --d-min 6mm",
+      "--t10 5 --d-min 0",
+      "--t10 5 --mesh /nonexistent.obj",
+      "--t10 5 --material granite",
+      "--t10 5 --impact 1,2",
+      "--t10 5 --impact 1,0,0",
   };
   for (const char* args : bad) {
     EXPECT_EQ(run(std::string("fragment ") + args + " --out " + dir).code, 2) << args;
@@ -191,7 +201,8 @@ TEST(CliRenderDemo, WritesOneFrameAndRejectsBadInput) {
 // ---- breaksim drop ----
 
 std::string write_scene(const std::string& name, const std::string& text) {
-  const auto p = std::filesystem::temp_directory_path() / ("breaksim_test_scene_" + name + "_" + std::to_string(::getpid()) + ".toml");
+  const auto p =
+      std::filesystem::temp_directory_path() / ("breaksim_test_scene_" + name + "_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(p) << text;
   return p.string();
 }
@@ -206,9 +217,9 @@ TEST(CliDrop, SceneFileRunsAndWritesEveryOutput) {
   const Result r = run("drop --scene " + scene + " --out " + dir + " --vtk " + vtk + " --vtk-interval 0.05ms --threads 2");
   ASSERT_EQ(r.code, 0);
   const std::string json = read_text(dir + "/summary.json");
-  for (const char* key : {"initial_mass_kg", "body_mass_kg", "fines_mass_kg", "mass_error_relative",
-                          "kinetic_energy_created_J", "wall_seconds", "steps", "state_hash", "absorbed_specific_energy_J_per_kg",
-                          "fracture_energy_J_per_kg", "t10_target", "t10_resolved", "fragments", "\"restitution\": 0.4"}) {
+  for (const char* key : {"initial_mass_kg", "body_mass_kg", "fines_mass_kg", "mass_error_relative", "kinetic_energy_created_J",
+                          "wall_seconds", "steps", "state_hash", "absorbed_specific_energy_J_per_kg", "fracture_energy_J_per_kg",
+                          "t10_target", "t10_resolved", "fragments", "\"restitution\": 0.4"}) {
     EXPECT_NE(json.find(std::string(key)), std::string::npos) << key;
   }
   EXPECT_EQ(lines(read_text(dir + "/events.csv"))[0].substr(0, 12), "lane,time_s,");
@@ -231,16 +242,16 @@ TEST(CliDrop, SceneFileRunsAndWritesEveryOutput) {
 TEST(CliDrop, BadInputExitsTwoAndWritesNothing) {
   const std::string dir = temp_dir("drop_bad");
   const std::vector<std::string> bad = {
-      "material = [",                                  // malformed TOML
-      "colour = \"red\"",                              // unknown key
-      "[settings]\nwobble = 1",                        // unknown settings key
-      "size = \"5 kg\"",                               // wrong unit
-      "energy = \"1e6 J/kg\"",                         // outside (0, Emax)
-      "energy = \"100 J/kg\"\nvelocity = \"3 m/s\"",   // two impact definitions
-      "shape = \"/nonexistent/mesh.obj\"",             // missing mesh
+      "material = [",                                 // malformed TOML
+      "colour = \"red\"",                             // unknown key
+      "[settings]\nwobble = 1",                       // unknown settings key
+      "size = \"5 kg\"",                              // wrong unit
+      "energy = \"1e6 J/kg\"",                        // outside (0, Emax)
+      "energy = \"100 J/kg\"\nvelocity = \"3 m/s\"",  // two impact definitions
+      "shape = \"/nonexistent/mesh.obj\"",            // missing mesh
       "count = 0",
       "[settings]\nrestitution = 1.5",
-      "[camera]\nposition = [0, 0, 1]",               // a camera position needs a target
+      "[camera]\nposition = [0, 0, 1]",  // a camera position needs a target
       "[camera]\nfov_deg = 200",
   };
   for (size_t i = 0; i < bad.size(); ++i) {
@@ -260,10 +271,10 @@ TEST(CliValidate, ReducedValidationHasTheStructureAndIsConsistentWithTheModel) {
   const std::string dir = temp_dir("validate");
   ASSERT_EQ(run("validate --materials copper_ore --particles 12 --energy-count 4 --threads 2 --out " + dir).code, 0);
   const auto j = read_text(dir + "/summary.json");
-  for (const char* key : {"\"materials\"", "\"energies\"", "nominal_energy_J_per_kg", "\"particles\"", "\"broken\"",
-                          "fraction_broken", "ci95_low", "ci95_high", "model_P0_nominal", "model_P0_absorbed", "\"t10\"",
-                          "t10_resolved", "model_t10", "max_psd_error_points", "mass_error_relative", "wall_seconds",
-                          "\"threads\"", "\"settings\""}) {
+  for (const char* key :
+       {"\"materials\"", "\"energies\"", "nominal_energy_J_per_kg", "\"particles\"", "\"broken\"", "fraction_broken", "ci95_low",
+        "ci95_high", "model_P0_nominal", "model_P0_absorbed", "\"t10\"", "t10_resolved", "model_t10", "max_psd_error_points",
+        "mass_error_relative", "wall_seconds", "\"threads\"", "\"settings\""}) {
     EXPECT_NE(j.find(key), std::string::npos) << key;
   }
   const auto rows = lines(read_text(dir + "/copper_ore.csv"));
@@ -316,9 +327,9 @@ TEST(CliStudy, FollowupModeComparesEverySettingWithTheReference) {
   EXPECT_EQ(rows[1].substr(0, 29), "\"reference (step bound / 10)\"");
   EXPECT_EQ(rows[2].substr(0, 9), "\"default\"");
   const auto j = read_text(dir + "/study.json");
-  for (const char* key : {"\"followup\"", "\"tolerances\"", "\"reference\"", "\"pareto_front\"",
-                          "default_on_pareto_front", "secondary_events", "rebreaks", "kinetic_energy_end_J",
-                          "energy_created_relative", "mass_error_relative"}) {
+  for (const char* key :
+       {"\"followup\"", "\"tolerances\"", "\"reference\"", "\"pareto_front\"", "default_on_pareto_front", "secondary_events",
+        "rebreaks", "kinetic_energy_end_J", "energy_created_relative", "mass_error_relative"}) {
     EXPECT_NE(j.find(key), std::string::npos) << key;
   }
   // The reference takes about ten times the steps of the default.
@@ -388,7 +399,8 @@ TEST(CliSignals, SigintAndSigtermRemoveTheStagingFolders) {
     bool started = false;
     for (int k = 0; k < 200 && !started; ++k) {
       ::usleep(50000);
-      for (const auto& e : fs::directory_iterator(dir)) started = started || e.path().filename().string().find(".tmp-") != std::string::npos;
+      for (const auto& e : fs::directory_iterator(dir))
+        started = started || e.path().filename().string().find(".tmp-") != std::string::npos;
     }
     ASSERT_TRUE(started);
     ::usleep(300000);

@@ -108,7 +108,7 @@ TEST(Random, UniformOpen01NeverHitsTheEnds) {
 
 TEST(Random, SeedRecipesAsCommitted) {
   // Each recipe written out by hand (see core/random.hpp): changing one changes committed results.
-  EXPECT_EQ(derive_seed(1, 3), 0x86d6fd953217ae03ULL);  // splitmix64(splitmix64(1) ^ 3)
+  EXPECT_EQ(derive_seed(1, 3), 0x86d6fd953217ae03ULL);    // splitmix64(splitmix64(1) ^ 3)
   EXPECT_EQ(fragment_seed(7, 4), 0x58bdb84ef12320efULL);  // splitmix64(7 ^ 0x5bd1e995 * 5)
   EXPECT_EQ(impact_direction_seed(0), 0x9e3779b97f4a7c15ULL);
   EXPECT_EQ(impact_direction_seed(0x9e3779b97f4a7c15ULL), 0u);

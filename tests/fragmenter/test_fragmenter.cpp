@@ -16,7 +16,7 @@
 namespace breaksim::fragmenter {
 namespace {
 
-constexpr double kL = 5.47e-3;      // the paper's size class (m)
+constexpr double kL = 5.47e-3;  // the paper's size class (m)
 constexpr double kDminRatio = 0.25e-3 / 5.47e-3;
 
 const model::Material& copper() {
@@ -30,8 +30,8 @@ const ConvexPolyhedron& ore_shape() {
 }
 
 FragmentRequest request(double L, double t10, std::uint64_t seed) {
-  return FragmentRequest{scaled_to_sieve_size(ore_shape(), L), copper().density,
-                         model::progeny_distribution(copper(), L, t10), std::nullopt, seed};
+  return FragmentRequest{scaled_to_sieve_size(ore_shape(), L), copper().density, model::progeny_distribution(copper(), L, t10),
+                         std::nullopt, seed};
 }
 
 FragmenterSettings settings(double L) {

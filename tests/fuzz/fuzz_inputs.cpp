@@ -19,9 +19,7 @@
 
 namespace {
 
-std::string temp_file(const std::string& ext) {
-  return "/tmp/breaksim_fuzz_" + std::to_string(::getpid()) + ext;
-}
+std::string temp_file(const std::string& ext) { return "/tmp/breaksim_fuzz_" + std::to_string(::getpid()) + ext; }
 
 void write(const std::string& path, const uint8_t* data, size_t size) {
   std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));

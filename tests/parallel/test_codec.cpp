@@ -20,7 +20,7 @@ sim::DropSpec small_spec(int count) {
   sc.spec.time_limit = 3e-4;
   sc.spec.snapshot_interval = 5e-5;
   sc.spec.settings.d_min = 1e-3;
-  sc.spec.settings.restitution = 0.4;           // not the defaults: they must travel
+  sc.spec.settings.restitution = 0.4;  // not the defaults: they must travel
   sc.spec.settings.step_bound = sim::StepBound::OwnSize;
   scene::ImpactChoice c;
   c.probability = 0.9;
@@ -128,7 +128,7 @@ TEST(Codec, RunDropsThroughTheCodecGivesTheLocalResult) {
       }
     }
   }
-  EXPECT_GT(broken, 0);                   // the outputs carry fragments and fines
+  EXPECT_GT(broken, 0);  // the outputs carry fragments and fines
   EXPECT_FALSE(local[0].snapshots.empty());
 }
 

@@ -58,9 +58,10 @@ std::string mpirun(int ranks) {
   return s;
 }
 
-#define SKIP_WITHOUT_MPI()                                                                                  \
-  if (!BREAKSIM_WITH_MPI) GTEST_SKIP() << "built without MPI (BREAKSIM_MPI=OFF or Open MPI not found at " \
-                                          "configure time): the mpirun tests do not apply"
+#define SKIP_WITHOUT_MPI()                                                        \
+  if (!BREAKSIM_WITH_MPI)                                                         \
+  GTEST_SKIP() << "built without MPI (BREAKSIM_MPI=OFF or Open MPI not found at " \
+                  "configure time): the mpirun tests do not apply"
 
 // Timing fields (wall and CPU seconds, thread counts) differ between runs; everything else must not.
 void strip_timing(nlohmann::json& j) {
@@ -154,9 +155,10 @@ TEST(MpiCli, SmallDropOnTwoRanksGivesTheSingleProcessOutputsAndStateHash) {
   ASSERT_EQ(r1.code, 0) << r1.err;
   // Every lane on rank 1 (BREAKSIM_MPI_ROOT_LANES=0), so every output and snapshot crosses
   // between the ranks; BREAKSIM_MPI_STATS: rank 0 reports how many lanes each rank ran.
-  const Result r = run("BREAKSIM_MPI_ROOT_LANES=0 BREAKSIM_MPI_STATS=1 " + mpirun(2), args + "--out " + two + " --vtk " + two + "_vtk --threads 1");
+  const Result r = run("BREAKSIM_MPI_ROOT_LANES=0 BREAKSIM_MPI_STATS=1 " + mpirun(2),
+                       args + "--out " + two + " --vtk " + two + "_vtk --threads 1");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(expect_same_outputs(one, two), 4);  // summary.json, events.csv, psd.csv, the output marker
+  EXPECT_EQ(expect_same_outputs(one, two), 4);                    // summary.json, events.csv, psd.csv, the output marker
   EXPECT_GE(expect_same_outputs(one + "_vtk", two + "_vtk"), 4);  // the series and its frames
   auto state_hash = [](const std::string& dir) {
     const std::string j = read_text(dir + "/summary.json");
@@ -210,13 +212,15 @@ TEST(MpiCli, AFailingOrKilledRankEndsTheRunWithoutOutput) {
   const std::string out = temp_path("fault");
   // An exception in a lane on rank 1: one message naming the lane and the rank, exit 1 (internal).
   // BREAKSIM_MPI_ROOT_LANES=0: every lane goes to rank 1, which fails at its first.
-  const Result t = run("BREAKSIM_MPI_ROOT_LANES=0 BREAKSIM_MPI_FAULT=throw " + mpirun(2), "drop --quiet --threads 1 --scene " + scene + " --out " + out);
+  const Result t = run("BREAKSIM_MPI_ROOT_LANES=0 BREAKSIM_MPI_FAULT=throw " + mpirun(2),
+                       "drop --quiet --threads 1 --scene " + scene + " --out " + out);
   EXPECT_EQ(t.code, 1) << t.err;
   EXPECT_EQ(breaksim_lines(t.err), 1) << t.err;
   EXPECT_NE(t.err.find("(rank 1): injected fault"), std::string::npos) << t.err;
   EXPECT_FALSE(fs::exists(out));
   // Rank 1 killed by SIGKILL at its first lane: mpirun ends rank 0, which removes its staging folder.
-  const Result k = run("BREAKSIM_MPI_ROOT_LANES=0 BREAKSIM_MPI_FAULT=kill " + mpirun(2), "drop --quiet --threads 1 --scene " + scene + " --out " + out);
+  const Result k = run("BREAKSIM_MPI_ROOT_LANES=0 BREAKSIM_MPI_FAULT=kill " + mpirun(2),
+                       "drop --quiet --threads 1 --scene " + scene + " --out " + out);
   EXPECT_NE(k.code, 0) << k.err;
   EXPECT_FALSE(fs::exists(out));
   for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))

@@ -32,7 +32,8 @@ int main() {
       const auto v = model::tn_all(m, t);
       for (size_t i = 0; i < v.size(); ++i) out(("tn" + std::to_string(i)).c_str(), 0, t, v[i]);
       const SizeDistribution d = model::progeny_distribution(m, 5.47e-3, t);
-      for (double x : {1e-5, 2.5e-4, 1e-3, 5e-3}) out(("progeny" + std::to_string(static_cast<int>(t))).c_str(), 5.47e-3, x, d.passing(x));
+      for (double x : {1e-5, 2.5e-4, 1e-3, 5e-3})
+        out(("progeny" + std::to_string(static_cast<int>(t))).c_str(), 5.47e-3, x, d.passing(x));
     }
     for (double r : {0.0, 0.3, 0.9, 1.0}) out("damage", m.gamma, r, model::damage(m.gamma, r));
   }

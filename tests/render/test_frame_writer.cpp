@@ -90,7 +90,7 @@ TEST(FrameWriter, UnwritableFolderIsReportedAtConstruction) {
   expect_input_error_naming(tmp.path / "a_file" / "frames");  // under a regular file
   expect_input_error_naming(tmp.path / "a_file");             // a file, not a folder
   expect_input_error_naming("/proc/breaksim_frames");         // a pseudo file system
-  if (::geteuid() != 0) {  // root writes anywhere
+  if (::geteuid() != 0) {                                     // root writes anywhere
     fs::create_directories(tmp.path / "ro");
     fs::permissions(tmp.path / "ro", fs::perms::owner_read | fs::perms::owner_exec);
     expect_input_error_naming(tmp.path / "ro");

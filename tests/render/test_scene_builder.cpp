@@ -133,8 +133,7 @@ TEST(SceneBuilder, SizeModeIsMonotoneInSize) {
   RenderSettings st = quiet();
   st.color_mode = ColorMode::Size;
   const RenderScene sc = build_scene(s, st);
-  for (int i = 1; i < 8; ++i)
-    EXPECT_GT(lightness(rgb(sc.mesh_vertices(i)[0])), lightness(rgb(sc.mesh_vertices(i - 1)[0])));
+  for (int i = 1; i < 8; ++i) EXPECT_GT(lightness(rgb(sc.mesh_vertices(i)[0])), lightness(rgb(sc.mesh_vertices(i - 1)[0])));
   EXPECT_EQ(rgb(sc.mesh_vertices(0)[0]), viridis(0.0));
   EXPECT_EQ(rgb(sc.mesh_vertices(7)[0]), viridis(1.0));
   EXPECT_EQ(sc.legend.kind, Legend::Kind::Continuous);

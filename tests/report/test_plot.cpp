@@ -26,8 +26,7 @@ class PlotTest : public ::testing::Test {
 protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("breaksim_report_" + std::to_string(::getpid()) + "_" + info->name());
+    dir_ = fs::temp_directory_path() / ("breaksim_report_" + std::to_string(::getpid()) + "_" + info->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -87,8 +86,7 @@ size_t distinct_colours(const Image& img, uint32_t x0, uint32_t y0, uint32_t x1,
 size_t count_near(const Image& img, std::array<int, 3> c, int tol = 12) {
   size_t n = 0;
   for (size_t i = 0; i + 2 < img.rgb.size(); i += 3) {
-    if (std::abs(img.rgb[i] - c[0]) <= tol && std::abs(img.rgb[i + 1] - c[1]) <= tol &&
-        std::abs(img.rgb[i + 2] - c[2]) <= tol)
+    if (std::abs(img.rgb[i] - c[0]) <= tol && std::abs(img.rgb[i + 1] - c[1]) <= tol && std::abs(img.rgb[i + 2] - c[2]) <= tol)
       ++n;
   }
   return n;
@@ -159,10 +157,10 @@ TEST_F(PlotTest, LinePointsErrorBarsAndLegendWriteAValidPng) {
   EXPECT_EQ(img.width, 1000u);
   EXPECT_EQ(img.height, 700u);
   EXPECT_GT(distinct_colours(img, 0, 0, img.width, img.height), 10u);  // not one flat colour
-  EXPECT_GT(count_near(img, kWhite), img.rgb.size() / 3 / 2);           // white background
-  EXPECT_GT(count_near(img, kBlue), 300u);                              // the model line
-  EXPECT_GT(count_near(img, kOrange), 100u);                            // the points and error bars
-  EXPECT_EQ(entries(), 1u);                                             // no temporary file left
+  EXPECT_GT(count_near(img, kWhite), img.rgb.size() / 3 / 2);          // white background
+  EXPECT_GT(count_near(img, kBlue), 300u);                             // the model line
+  EXPECT_GT(count_near(img, kOrange), 100u);                           // the points and error bars
+  EXPECT_EQ(entries(), 1u);                                            // no temporary file left
 }
 
 TEST_F(PlotTest, SizeIsHonouredAndAnExistingFileIsReplaced) {
@@ -247,8 +245,7 @@ TEST_F(PlotTest, LogAxesWork) {
     for (uint32_t y = 0; y < im.height; ++y)
       for (uint32_t x = 0; x < im.width; ++x) {
         const auto c = im.at(x, y);
-        if (std::abs(c[0] - kBlue[0]) <= 12 && std::abs(c[1] - kBlue[1]) <= 12 && std::abs(c[2] - kBlue[2]) <= 12)
-          cols.insert(x);
+        if (std::abs(c[0] - kBlue[0]) <= 12 && std::abs(c[1] - kBlue[1]) <= 12 && std::abs(c[2] - kBlue[2]) <= 12) cols.insert(x);
       }
     return cols.size();
   };
@@ -408,7 +405,8 @@ TEST_F(PlotTest, CallsFromSeveralThreadsAreSerialised) {
   // reference (PLplot is not thread-safe; interleaved calls would draw into each other's streams).
   std::vector<std::thread> threads;
   for (int t = 0; t < 6; ++t) {
-    threads.emplace_back([this, t] { write_png(psd_chart(10.0 + 10 * (t % 3)), file("t" + std::to_string(t) + ".png"), 400, 300); });
+    threads.emplace_back(
+        [this, t] { write_png(psd_chart(10.0 + 10 * (t % 3)), file("t" + std::to_string(t) + ".png"), 400, 300); });
   }
   for (auto& th : threads) th.join();
   for (int t = 0; t < 6; ++t) {

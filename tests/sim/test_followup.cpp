@@ -109,7 +109,7 @@ TEST(Followup, ApproachToTheAnvilPenetratesAtMostTheAllowance) {
       }
       // Allowance: 1 % of the size; the sieve size of a cube is its edge.
       EXPECT_GE(deepest, -0.01 * edge * (1 + 1e-6)) << "edge " << edge << " tilt " << tilt;
-      EXPECT_LT(deepest, 0.0);  // it did reach the anvil
+      EXPECT_LT(deepest, 0.0);                                                               // it did reach the anvil
       EXPECT_GT(lane.bodies()[0].velocity.z(), 0.0) << "edge " << edge << " tilt " << tilt;  // and bounced
     }
   }

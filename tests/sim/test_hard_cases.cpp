@@ -41,7 +41,7 @@ TEST(HardCases, TinyFragmentAt60MetresPerSecondDoesNotTunnel) {
     const BodyView v = lane.bodies()[0];
     EXPECT_TRUE(finite(v));
     EXPECT_GT(v.position.z(), 0.0) << "tilt " << tilt;  // still above the anvil top
-    EXPECT_GT(v.velocity.z(), 0.0);                      // it bounced
+    EXPECT_GT(v.velocity.z(), 0.0);                     // it bounced
   }
 }
 
@@ -99,7 +99,8 @@ TEST(HardCases, PileAtRestGainsNoEnergyInOneSecond) {
   // A 3-layer pile of 1 mm cubes.
   for (int k = 0; k < 3; ++k)
     for (int i = 0; i < 3; ++i)
-      lane.add(box_body(Vec3::Constant(0.5e-3), Vec3(1.05e-3 * (i - 1), 0.3e-3 * k, 0.5e-3 + 1.001e-3 * k + 1e-7), Vec3::Zero(), 1e12));
+      lane.add(box_body(Vec3::Constant(0.5e-3), Vec3(1.05e-3 * (i - 1), 0.3e-3 * k, 0.5e-3 + 1.001e-3 * k + 1e-7), Vec3::Zero(),
+                        1e12));
   while (lane.time() < 0.01) lane.step(1.0);  // settle
   const double e_settled = lane.mechanical_energy();
   const double created_before = lane.energy_created();
@@ -114,7 +115,7 @@ TEST(HardCases, PileAtRestGainsNoEnergyInOneSecond) {
 TEST(HardCases, FragmentOnAnAnvilAMillionTimesHeavier) {
   SimSettings s;
   s.gravity = 0;
-  const double m = 2930 * 1e-9;  // a 1 mm cube of ore
+  const double m = 2930 * 1e-9;                                    // a 1 mm cube of ore
   Lane lane(copper(), s, 2, AnvilDefinition::box(0.01, 1e6 * m));  // free, a million times heavier
   lane.add(box_body(Vec3::Constant(0.5e-3), Vec3(0, 0, 0.5e-3 + 1e-6), Vec3(0, 0, -10), 1e12));
   const double e0 = lane.mechanical_energy();
@@ -129,7 +130,7 @@ TEST(HardCases, FragmentOnAnAnvilAMillionTimesHeavier) {
 TEST(HardCases, RebreakingAt60MetresPerSecondKeepsTheLedgerExact) {
   SimSettings s;
   s.spawn_velocity = SpawnVelocity::PreImpact;  // fragments hit the anvil at full speed and re-break
-  s.d_min = 0.5e-3;  // fewer, larger fragments keep the test short
+  s.d_min = 0.5e-3;                             // fewer, larger fragments keep the test short
   Lane lane2(copper(), s, 21);
   InitialBody b = box_body(Vec3::Constant(1.5e-3), Vec3(0, 0, 1.5e-3 + 1e-5), Vec3(0, 0, -60), -1);
   b.size = 3e-3;

@@ -63,14 +63,14 @@ TEST(SettingsTable, DefaultsPassEveryRealRejectsNaNAndItsBounds) {
     const auto* m = std::get_if<double SimSettings::*>(&f.member);
     if (!m) continue;
     SimSettings s;
-    s.**m = std::numeric_limits<double>::quiet_NaN();
+    s.** m = std::numeric_limits<double>::quiet_NaN();
     EXPECT_NE(input_error([&] { validate_settings(s, "test"); }).find(std::string("settings.") + f.name), std::string::npos)
         << f.name;
-    s.**m = std::numeric_limits<double>::infinity();
+    s.** m = std::numeric_limits<double>::infinity();
     EXPECT_NE(input_error([&] { validate_settings(s, "test"); }), "") << f.name;
     if (f.lo > -1e300) {  // just below the lower bound (or at it, if open)
       s = SimSettings{};
-      s.**m = f.lo_open ? f.lo : f.lo - 1e-3 * std::max(1.0, std::abs(f.lo));
+      s.** m = f.lo_open ? f.lo : f.lo - 1e-3 * std::max(1.0, std::abs(f.lo));
       if (!(f.zero_allowed && s.**m == 0)) {
         EXPECT_NE(input_error([&] { validate_settings(s, "test"); }), "") << f.name;
       }

@@ -63,9 +63,9 @@ TEST(SettingsStudy, ScoreAgainstTheReference) {
   ref.rebound = 0.30;
   Errors e;
   e.breakage_deviation = 0.5;
-  e.t10_error = 0.2;   // 0.4 of its target
-  e.psd_gap = 3.0;     // 1.5 of its target: the largest
-  e.rebound = 0.305;   // 0.5 of its target
+  e.t10_error = 0.2;  // 0.4 of its target
+  e.psd_gap = 3.0;    // 1.5 of its target: the largest
+  e.rebound = 0.305;  // 0.5 of its target
   score_against_reference(e, ref);
   EXPECT_NEAR(e.rebound_error, 0.005, 1e-12);
   EXPECT_NEAR(e.normalised, 1.5, 1e-12);
@@ -133,8 +133,8 @@ TEST(SettingsStudy, FollowupOfOneMaterial) {
   ASSERT_EQ(f.passing.size(), f.sieves.size());
   for (size_t k = 1; k < f.passing.size(); ++k) EXPECT_LE(f.passing[k], f.passing[k - 1] + 1e-12);
   EXPECT_GT(f.impact, 0.0);
-  EXPECT_LE(f.kinetic_end, f.impact);              // breakage and contacts never create energy
-  EXPECT_LT(f.created, 1e-3 * f.impact);           // the solver's bound (hard cases)
+  EXPECT_LE(f.kinetic_end, f.impact);     // breakage and contacts never create energy
+  EXPECT_LT(f.created, 1e-3 * f.impact);  // the solver's bound (hard cases)
   EXPECT_LT(f.mass_error, 1e-12);
   EXPECT_GT(f.steps, 0u);
   const FollowErrors self = compare(st, st);

@@ -78,7 +78,7 @@ TEST(Validation, EnergyRowFromADropResult) {
   for (double e : {10.0, 20.0, 30.0, 60.0}) p0 += model::breakage_probability(sc.spec.material, sc.spec.size, e);
   EXPECT_NEAR(row.model_P0_absorbed, p0 / 4, 1e-15);
   EXPECT_EQ(row.model_inside_ci, row.model_P0_absorbed >= row.ci95_low && row.model_P0_absorbed <= row.ci95_high);
-  EXPECT_DOUBLE_EQ(row.model_t10, 20.0);              // equal masses: the mean of 10 and 30
+  EXPECT_DOUBLE_EQ(row.model_t10, 20.0);               // equal masses: the mean of 10 and 30
   EXPECT_NEAR(row.rebound_energy_ratio, 0.25, 1e-15);  // unbroken only: (0.2 + 0.3) / 2
   EXPECT_EQ(row.steps, 1234u);
   EXPECT_DOUBLE_EQ(row.mass_error_relative, 3e-15);
@@ -105,7 +105,7 @@ TEST(Validation, ProgenyDistributionOfTheBrokenParticles) {
       EXPECT_NEAR(psd.passing[k], 10.0, 1e-9);  // only the fines (0.2 of 2)
     }
     if (k > 0) {
-      EXPECT_LE(psd.passing[k], psd.passing[k - 1] + 1e-12);   // sieves descend
+      EXPECT_LE(psd.passing[k], psd.passing[k - 1] + 1e-12);  // sieves descend
     }
     EXPECT_GE(psd.standard_error[k], 0.0);
   }

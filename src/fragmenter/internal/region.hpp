@@ -19,8 +19,8 @@ inline constexpr int kMaxCellsHard = 200000;
 
 /// A face plane.
 struct Plane {
-  Vec3 n;     ///< outward unit normal
-  double d;   ///< n . x <= d inside
+  Vec3 n;    ///< outward unit normal
+  double d;  ///< n . x <= d inside
 };
 
 /// A convex region of the unit-size parent (the parent itself, or one power cell of it that is

@@ -7,9 +7,9 @@
 /// Nothing outside src/sim sees simulation units.
 namespace breaksim::sim::units {
 
-inline constexpr double kLength = 1e3;             ///< m -> mm
-inline constexpr double kVelocity = kLength;       ///< m/s -> mm/s
-inline constexpr double kAcceleration = kLength;   ///< m/s^2 -> mm/s^2
+inline constexpr double kLength = 1e3;                 ///< m -> mm
+inline constexpr double kVelocity = kLength;           ///< m/s -> mm/s
+inline constexpr double kAcceleration = kLength;       ///< m/s^2 -> mm/s^2
 inline constexpr double kEnergy = kLength * kLength;   ///< J -> kg mm^2/s^2
 inline constexpr double kInertia = kLength * kLength;  ///< kg m^2 -> kg mm^2
 
