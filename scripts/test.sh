@@ -23,9 +23,9 @@ else
       -DBREAKSIM_TIMEOUT_SCALE=6 >&2
   fi
   cmake --build build-asan -j"$jobs" >&2
-  # Leak detection is off for the whole suite: Mesa (OSMesa) and PLplot keep allocations alive at
-  # exit and assimp 5.2 leaks on malformed PLY bodies; none is ours, and they would hide nothing
-  # else (ASan still reports every invalid access, UBSan every undefined operation).
+  # Leak detection is off, as in scripts/fuzz.sh: assimp 5.2 leaks on malformed PLY bodies (not
+  # ours). Not yet checked whether the rest of the suite is leak-free (OSMesa, PLplot); ASan still
+  # reports every invalid access and UBSan every undefined operation.
   ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-asan --output-on-failure -j"$jobs" "$@"
