@@ -17,13 +17,20 @@ double e50(const Material& m, double L) {
 
 double emax(const Material& m, double L) { return m.emax_ratio * e50(m, L); }
 
+namespace {
+// The argument of eq. 1's erf at E in (0, Emax): z = (ln E* - ln E50) / sqrt(2 sigma^2), with
+// E* from eq. 2.
+double erf_argument(const Material& m, double L, double E, double Emax) {
+  const double Estar = Emax * E / (Emax - E);  // eq. 2
+  return (std::log(Estar) - std::log(e50(m, L))) / std::sqrt(2.0 * m.sigma2);
+}
+}  // namespace
+
 double breakage_probability(const Material& m, double L, double E) {
   if (!(E > 0)) return 0.0;
   const double Emax = emax(m, L);
   if (E >= Emax) return 1.0;
-  const double Estar = Emax * E / (Emax - E);  // eq. 2
-  const double z = (std::log(Estar) - std::log(e50(m, L))) / std::sqrt(2.0 * m.sigma2);
-  return 0.5 * (1.0 + boost::math::erf(z));  // eq. 1
+  return 0.5 * (1.0 + boost::math::erf(erf_argument(m, L, E, Emax)));  // eq. 1
 }
 
 double energy_at_probability(const Material& m, double L, double P) {
@@ -89,8 +96,7 @@ double e50b(const Material& m, double L, double Ek, E50bReading reading) {
     // Far in the lower tail (P0 below ~1e-16) P - 1 rounds to -1 and erf_inv overflows: take the
     // tail from erfc instead, erf_inv(P - 1) = -erfc_inv(P), and where even erfc underflows, the
     // median of a normal variate conditioned below z: z - ln 2 / (2 |z|) (Mills ratio).
-    const double Emax = emax(m, L);
-    const double z = (std::log(Emax * Ek / (Emax - Ek)) - std::log(e50(m, L))) / std::sqrt(2.0 * m.sigma2);
+    const double z = erf_argument(m, L, Ek, emax(m, L));
     const double tail = 0.5 * boost::math::erfc(-z);
     u = tail > 0 ? -boost::math::erfc_inv(tail) : z - std::log(2.0) / (2.0 * std::abs(z));
   }
