@@ -125,7 +125,10 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
   const auto followup = [&](const std::vector<model::Material>& m, const sim::SimSettings& settings, double t) {
     return study::run_followup(m, settings, o.particles, static_cast<std::uint64_t>(o.seed), t);
   };
-  const std::vector<FollowConfig> grid = study::default_followup_grid();
+  std::vector<FollowConfig> grid = study::default_followup_grid();
+  const size_t n_settings = grid.size();
+  // Last row: the noise floor (not a candidate setting, not on the Pareto front).
+  grid.push_back({"noise floor: reference, step cap x 0.97", study::followup_reference_perturbed(sim::SimSettings{})});
   const sim::SimSettings rs = study::followup_reference(sim::SimSettings{});
   std::cerr << "study --followup: reference run (step bound / 10)\n";
   const std::vector<FollowStats> ref = followup(mats, rs, after);
@@ -187,9 +190,12 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
                             {"energy_created_relative", e.created},
                             {"mass_error_relative", t.mass_error},
                             {"normalised_error", e.normalised},
-                            {"within_tolerances", e.normalised <= 1.0}});
-    cost.push_back(t.cpu);
-    err.push_back(std::max(e.normalised, 1e-3));
+                            {"within_tolerances", e.normalised <= 1.0},
+                            {"noise_floor", j["configs"].size() >= n_settings}});
+    if (cost.size() < n_settings) {
+      cost.push_back(t.cpu);
+      err.push_back(std::max(e.normalised, 1e-3));
+    }
   }
   const auto front = report::pareto_front(cost, err);
   bool default_on_front = false;

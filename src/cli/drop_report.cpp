@@ -82,6 +82,7 @@ void write_drop_outputs(const std::filesystem::path& dir, const scene::DropScene
                  {"narrowphase_pairs_processed", r.timing.pairs_processed},
                  {"narrowphase_pairs_skipped", r.timing.pairs_skipped},
                  {"separation_bound_gjk_queries", r.timing.pairs_probed},
+                 {"step_bound_gjk_queries", r.timing.step_bound_probes},
                  {"threads", r.threads},
                  {"steps", r.steps},
                  {"state_hash", hash.str()}};

@@ -289,6 +289,7 @@ std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int thread
       r.timing.pairs_processed += x.timing.pairs_processed;
       r.timing.pairs_skipped += x.timing.pairs_skipped;
       r.timing.pairs_probed += x.timing.pairs_probed;
+      r.timing.step_bound_probes += x.timing.step_bound_probes;
       r.lane_seconds += x.t_end - x.t_start;
       r.lane_cpu_seconds += x.cpu_seconds;
       first = std::min(first, x.t_start);

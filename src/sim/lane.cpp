@@ -128,6 +128,9 @@ struct Lane::Impl {
     double distance = -1.0;  // sim units; < 0: touching or unknown
     btVector3 ca{0, 0, 0}, cb{0, 0, 0};
     double turned_a = 0.0, turned_b = 0.0;
+    // The step bound's separating axis for this pair: unit, world frame, from the hull of the
+    // body with the smaller id toward the other; zero until GJK first gives one.
+    btVector3 axis{0, 0, 0};
   };
   std::unordered_map<std::uint64_t, PairBound> pair_bounds;
   btManifoldArray manifold_scratch;
@@ -583,7 +586,8 @@ struct Lane::Impl {
   }
   // Raw-hull distance by GJK (as btConvexConvexAlgorithm measures it: margins added back, a
   // box's margin is inside its extents); -1 when the hulls overlap or GJK gives no answer.
-  static double gjk_distance(const btCollisionObject* o0, const btCollisionObject* o1) {
+  // `normal_on_1`, when given, receives GJK's unit normal (from o1's closest point toward o0's).
+  static double gjk_distance(const btCollisionObject* o0, const btCollisionObject* o1, btVector3* normal_on_1 = nullptr) {
     const auto* s0 = static_cast<const btConvexShape*>(o0->getCollisionShape());
     const auto* s1 = static_cast<const btConvexShape*>(o1->getCollisionShape());
     btVoronoiSimplexSolver simplex;
@@ -595,15 +599,18 @@ struct Lane::Impl {
     struct Result : btDiscreteCollisionDetectorInterface::Result {
       bool found = false;
       double depth = 0.0;
+      btVector3 normal{0, 0, 0};
       void setShapeIdentifiersA(int, int) override {}
       void setShapeIdentifiersB(int, int) override {}
-      void addContactPoint(const btVector3&, const btVector3&, btScalar d) override {
+      void addContactPoint(const btVector3& n, const btVector3&, btScalar d) override {
         found = true;
         depth = d;
+        normal = n;
       }
     } r;
     gjk.getClosestPoints(in, r, nullptr);
     if (!r.found) return -1.0;
+    if (normal_on_1) *normal_on_1 = r.normal;
     const double m0 = s0->getShapeType() == BOX_SHAPE_PROXYTYPE ? 0.0 : s0->getMargin();
     const double m1 = s1->getShapeType() == BOX_SHAPE_PROXYTYPE ? 0.0 : s1->getMargin();
     const double d = r.depth + m0 + m1;
@@ -670,6 +677,45 @@ struct Lane::Impl {
   }
 
   // --- time step
+  // Gap of the collision hulls of A and B along the unit axis n (from A toward B): the distance
+  // between their projections on n, a lower bound on their distance for any n (separating-axis
+  // theorem); negative when the projections overlap (sim units).
+  static double axis_gap(const Body& A, const Body& B, const btVector3& n) {
+    auto reach = [](const Body& b, const btVector3& d) {  // largest d . x over the hull of b
+      const btTransform& tf = b.rb->getWorldTransform();
+      const btVector3 dl = tf.getBasis().transpose() * d;
+      const btVector3* pts = b.shape->getUnscaledPoints();
+      double m = -INFINITY;
+      for (int k = 0; k < b.shape->getNumPoints(); ++k) m = std::max(m, pts[k].dot(dl));
+      return m + d.dot(tf.getOrigin());
+    };
+    return -reach(B, -n) - reach(A, n);
+  }
+  // A lower bound on the gap of a pair that is not touching, better than its bounding spheres:
+  // the gap along the pair's last separating axis and, when that still lets the pair set a step
+  // below `dt_limit` (through `step_of`), along GJK's axis now (kept for the next steps).
+  // Pairs touching at the last step get 0 without a query (GJK gives no gap for overlapping
+  // hulls).
+  template <class StepOf>
+  double refined_gap(Body& A, Body& B, double g, double dt_limit, const StepOf& step_of) {
+    Body* lo = A.id < B.id ? &A : &B;
+    Body* hi = lo == &A ? &B : &A;
+    if (in_contact.count({lo->id, hi->id})) return g;
+    PairBound& e = pair_bounds[pair_key(lo->id, hi->id)];
+    if (!e.axis.isZero()) {
+      g = std::max(g, axis_gap(*lo, *hi, e.axis));
+      if (!(step_of(g) < dt_limit)) return g;
+    }
+    btVector3 n;
+    ++timing.step_bound_probes;
+    if (gjk_distance(lo->rb.get(), hi->rb.get(), &n) < 0 || !(n.length2() > 0)) return g;
+    n.normalize();
+    // GJK's normal points from hi's closest point toward lo's: the axis from lo to hi is -n.
+    const double g_minus = axis_gap(*lo, *hi, -n), g_plus = axis_gap(*lo, *hi, n);
+    e.axis = g_minus >= g_plus ? -n : n;
+    return std::max(g, std::max(g_minus, g_plus));
+  }
+
   // StepBound::Approach, all in sim units. The rule before issue 10 (every body moves at most
   // max_motion_fraction f of its own size per step, spin at its rim) is kept only for bodies
   // that can reach something within the step. For a pair (two bodies, or a body and the
@@ -781,12 +827,17 @@ struct Lane::Impl {
         const double g0 = std::max(0.0, sphere_gap);
         double pair_dt = pair_step(g0);
         if (!(pair_dt < dt)) continue;
+        double g = g0;
         if (s.skip_separated_pairs) {
           const auto e = pair_bounds.find(pair_key(A.b->id, B.b->id));
           if (e != pair_bounds.end()) {
-            const double g = bound_now(e->second, {A.c, A.b->turned, A.b->radius}, {B.c, B.b->turned, B.b->radius});
+            g = std::max(g, bound_now(e->second, {A.c, A.b->turned, A.b->radius}, {B.c, B.b->turned, B.b->radius}));
             if (g > g0) pair_dt = pair_step(g);
           }
+        }
+        if (pair_dt < dt && s.refine_gaps) {
+          g = refined_gap(*A.b, *B.b, g, dt, pair_step);
+          pair_dt = pair_step(g);
         }
         dt = std::min(dt, pair_dt);
       }

@@ -73,6 +73,8 @@ struct LaneTiming {
   std::uint64_t pairs_processed = 0, pairs_skipped = 0;
   /// GJK distance queries made to refresh the separation bounds (unit: count).
   std::uint64_t pairs_probed = 0;
+  /// GJK queries made by the step bound for the separating axis of a pair that could set the step (unit: count).
+  std::uint64_t step_bound_probes = 0;
 };
 
 /// The anvil of a lane: a box whose top face is the plane z = 0.

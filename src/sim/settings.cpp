@@ -64,8 +64,10 @@ std::vector<SettingField> make_fields() {
        "must be in (0, 0.5]", "largest motion per step, fraction of a body's size");
   choice("step_bound", choice_of<&SimSettings::step_bound, kStepBoundNames>(), "what the step bound is measured against");
   flag("skip_separated_pairs", &SimSettings::skip_separated_pairs, "skip the narrowphase of pairs proven apart");
+  flag("refine_gaps", &SimSettings::refine_gaps,
+       "bound the gap of a nearly touching pair along a separating axis (GJK) instead of its bounding spheres");
   flag("anvil_normal_approach", &SimSettings::anvil_normal_approach,
-       "over the anvil's top face only the downward speed and spin close a body's gap (off: measured less accurate)");
+       "over the anvil's top face only the downward speed and spin close a body's gap");
   integer("solver_iterations", &SimSettings::solver_iterations, 1, 10000, false, "must be in [1, 10000]",
           "constraint solver iterations per step");
   real("solver_tolerance", "solver_tolerance_m_per_s", &SimSettings::solver_tolerance, D::Velocity, "m/s", 0, false, 1.0, false,

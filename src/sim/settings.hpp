@@ -71,9 +71,14 @@ struct SimSettings {
   /// With StepBound::Approach, a body over the rigid anvil's top face closes its gap to the
   /// anvil only by its downward speed (gravity's share in the step included) and its spin at
   /// its radius, not by its full speed: fragments sliding on the anvil no longer hold the step
-  /// down. Off by default: it takes 26 % fewer steps on `drop --after 2ms`, but the follow-up
-  /// study (docs/simulation.md) then puts the default off its Pareto front.
-  bool anvil_normal_approach = false;
+  /// down. On by default since the follow-up study measured it against a reference that does not
+  /// use it (docs/simulation.md).
+  bool anvil_normal_approach = true;
+  /// With StepBound::Approach, a pair of bodies close enough to set the step, and not touching,
+  /// has its gap bounded along a separating axis (its last one, then GJK's) instead of by its
+  /// bounding spheres: sibling fragments sliding apart stop holding the step down long before
+  /// their spheres part. Off: the sphere and cached separation bounds only.
+  bool refine_gaps = true;
   /// Pairs whose cached lower bound on their hull distance (GJK distance at a reference pose
   /// minus the relative motion since) exceeds Bullet's contact breaking threshold skip the
   /// narrowphase: it could add no contact point (results identical, measured).

@@ -190,6 +190,11 @@ std::vector<FollowConfig> default_followup_grid() {
     vary(n.str(), [f](sim::SimSettings& s) { s.max_motion_fraction = f; });
   }
   vary("step_bound=own_size", [](sim::SimSettings& s) { s.step_bound = sim::StepBound::OwnSize; });
+  vary("anvil_normal_approach=" + std::string(d.anvil_normal_approach ? "false" : "true"),
+       [](sim::SimSettings& s) { s.anvil_normal_approach = !s.anvil_normal_approach; });
+  vary("refine_gaps=" + std::string(d.refine_gaps ? "false" : "true"), [](sim::SimSettings& s) { s.refine_gaps = !s.refine_gaps; });
+  vary("max_time_step=1us", [](sim::SimSettings& s) { s.max_time_step = 1e-6; });
+  vary("max_time_step=5us", [](sim::SimSettings& s) { s.max_time_step = 5e-6; });
   vary("max_hull_vertices=16", [](sim::SimSettings& s) { s.max_hull_vertices = 16; });
   vary("max_hull_vertices=24", [](sim::SimSettings& s) { s.max_hull_vertices = 24; });
   vary("solver_iterations=50", [](sim::SimSettings& s) { s.solver_iterations = 50; });
@@ -200,6 +205,17 @@ sim::SimSettings followup_reference(const sim::SimSettings& s) {
   sim::SimSettings rs = s;
   rs.max_motion_fraction /= 10;
   rs.max_time_step /= 10;
+  // The reference takes the stricter of each step-bound choice: the anvil closes a body's gap
+  // at its full speed (not only its downward speed) and no gap is refined beyond the bounding
+  // spheres and the separation cache, so no setting under study is its own reference.
+  rs.anvil_normal_approach = false;
+  rs.refine_gaps = false;
+  return rs;
+}
+
+sim::SimSettings followup_reference_perturbed(const sim::SimSettings& s) {
+  sim::SimSettings rs = followup_reference(s);
+  rs.max_time_step *= 0.97;
   return rs;
 }
 

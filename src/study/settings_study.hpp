@@ -84,8 +84,13 @@ struct FollowErrors {
 
 /// The grid of `breaksim study --followup`: the defaults, then one setting varied at a time.
 std::vector<FollowConfig> default_followup_grid();
-/// The reference of the follow-up: `s` with a ten times smaller step bound.
+/// The reference of the follow-up: `s` with a ten times smaller step bound (max_motion_fraction and
+/// max_time_step / 10), the anvil at full speed and no refined gaps (the stricter choice of each).
 sim::SimSettings followup_reference(const sim::SimSettings& s);
+/// The reference with its step cap 3 % smaller: a different sequence of steps of the same
+/// accuracy. Its distance to the reference is the noise floor of the follow-up metrics (the
+/// fragments' collisions are chaotic: any change of the steps changes individual trajectories).
+sim::SimSettings followup_reference_perturbed(const sim::SimSettings& s);
 /// Drops at P0 = 50 % of each material (default scene, `particles` each, on 2 threads) followed
 /// for `after` (unit: s) past the first impact, one entry per material.
 std::vector<FollowStats> run_followup(const std::vector<model::Material>& mats, const sim::SimSettings& settings, int particles,
