@@ -20,6 +20,7 @@
 #include "fragmenter/fragmenter.hpp"
 #include "model/tavares.hpp"
 #include "sim/convex_hull.hpp"
+#include "sim/internal/contact_event.hpp"
 #include "sim/internal/units.hpp"
 
 namespace breaksim::sim {
@@ -37,9 +38,6 @@ Mat3 from_bt(const btMatrix3x3& m) {
     for (int j = 0; j < 3; ++j) r(i, j) = m[i][j];
   return r;
 }
-
-/// Contact stiffness k = Y / (1 - nu^2) (model-notes.md); infinite for a rigid anvil.
-double stiffness(double Y, double nu) { return Y > 0 ? Y / (1.0 - nu * nu) : INFINITY; }
 
 // The Bullet world, timing its collision detection and its solver (both virtual steps of
 // btDiscreteDynamicsWorld::internalSingleStepSimulation).
@@ -109,6 +107,8 @@ struct Lane::Impl {
     btQuaternion q_last{0, 0, 0, 1};
     // Velocities before the current step (sim units).
     btVector3 v_pre{0, 0, 0}, w_pre{0, 0, 0};
+    // Broke at this step: replaced once the step's events are recorded, in no further event.
+    bool breaking = false;
   };
 
   model::Material mat;
@@ -340,17 +340,16 @@ struct Lane::Impl {
     }
   }
 
-  // Inverse effective mass along n at world point p for body b (SI: 1/kg), from pre-step state.
-  double inv_mass_along(const Body& b, const Vec3& p, const Vec3& n) const {
-    const Mat3 R = from_bt(b.rb->getWorldTransform().getBasis());
-    const Vec3 r = p - centroid(b);
-    const Vec3 rn = R.transpose() * r.cross(n);  // in the principal frame
-    return 1.0 / b.mass + rn.cwiseProduct(rn).cwiseQuotient(b.inertia_diag).sum();
-  }
-
-  // Velocity of body b at world point p before the step (SI).
-  Vec3 pre_velocity_at(const Body& b, const Vec3& p) const {
-    return from_bt(b.v_pre) / units::kVelocity + from_bt(b.w_pre).cross(p - centroid(b));
+  // Body b as a contact event sees it (SI): pose after the step, velocities before it.
+  detail::ContactSide contact_side(const Body& b) const {
+    detail::ContactSide cs;
+    cs.mass = b.mass;
+    cs.inertia_diag = b.inertia_diag;
+    cs.rotation = from_bt(b.rb->getWorldTransform().getBasis());
+    cs.centroid = centroid(b);
+    cs.velocity = from_bt(b.v_pre) / units::kVelocity;
+    cs.angular_velocity = from_bt(b.w_pre);
+    return cs;
   }
 
   double kinetic_energy(const Body& b) const {  // J
@@ -377,8 +376,6 @@ struct Lane::Impl {
       max_mass_error = std::max(max_mass_error, std::abs(body_mass() + fines_mass - initial_mass) / initial_mass);
     }
   }
-
-  double damage_of(const Body& b) const { return b.E0 > 0 ? 1.0 - b.En / b.E0 : 0.0; }
 
   // Replaces body `b` by its fragments. `p` the contact point and `n` the normal pushing b
   // away from the other body (world, SI); `vn` the approach speed, `inv_m` of the pair.
@@ -454,17 +451,15 @@ struct Lane::Impl {
     ++broken;
   }
 
-  struct Touch {
-    int a, b;                                   // a < b; -1 = anvil (always b)
-    Vec3 p = Vec3::Zero(), n = Vec3::Zero();    // sums of points and normals; n pushes a away from b
-    Vec3 pj = Vec3::Zero(), nj = Vec3::Zero();  // impulse-weighted sums
-    double j = 0.0;                             // total normal impulse (sim units)
-    int count = 0;
-  };
+  // --- contact events, after each step, in four parts: manifold walking (gather_touches),
+  // event energy and damage decision (record_new_loadings, with the pure functions of
+  // sim/internal/contact_event.hpp), replacement of the bodies that broke (break_body).
+  using Touches = std::map<std::pair<int, int>, detail::Touch>;
 
-  void process_contacts() {
-    std::map<std::pair<int, int>, Touch> now;
-    touching.assign(static_cast<size_t>(next_id), 0);
+  // Bullet's manifolds as one touch per pair of bodies (key: the ids, a < b, the anvil -1 as b):
+  // only the points the solver used, each the midpoint of its two witness points (SI).
+  Touches gather_touches() {
+    Touches now;
     const int nm = dispatcher.getNumManifolds();
     for (int i = 0; i < nm; ++i) {
       btPersistentManifold* m = dispatcher.getManifoldByIndexInternal(i);
@@ -481,86 +476,93 @@ struct Lane::Impl {
           n = -n;
         }
         const Vec3 p = 0.5 * (from_bt(pt.getPositionWorldOnA()) + from_bt(pt.getPositionWorldOnB())) / units::kLength;
-        Touch& touch = now[{a, b}];
+        detail::Touch& touch = now[{a, b}];
         touch.a = a;
         touch.b = b;
-        // The impulse-weighted centre of the patch is the point of the equivalent single
-        // impact (it reproduces the solver's momentum and angular momentum change).
-        const double j = pt.getAppliedImpulse();
-        touch.p += p;
-        touch.n += n;
-        touch.pj += j * p;
-        touch.nj += j * n;
-        touch.j += j;
-        ++touch.count;
+        touch.add(p, n, pt.getAppliedImpulse());
       }
     }
-    for (auto& [key, tc] : now) {
-      if (tc.a >= 0) touching[static_cast<size_t>(tc.a)] = 1;
-      if (tc.b >= 0) touching[static_cast<size_t>(tc.b)] = 1;
-    }
-    // New loadings: pairs touching now that were not touching at the previous step.
-    std::vector<std::pair<int, int>> broken_ids;
-    for (auto& [key, tc] : now) {
+    return now;
+  }
+
+  // A body that broke in an event, with what its replacement needs (break_body's arguments).
+  struct Breakage {
+    Body* body;
+    Vec3 p, n;  // contact point and the normal pushing the body away from the other (SI)
+    double vn, inv_m, t10;
+  };
+
+  // Applies a damage decision to the body and writes it into the event's fields of that body.
+  static void apply_damage(Body& body, double e, const detail::DamageDecision& d, double& before, double& after, bool& broke,
+                           double& t10) {
+    if (d.loaded) body.absorbed += e;
+    body.En = d.fracture_energy;
+    before = d.damage_before;
+    after = d.damage_after;
+    broke = d.broke;
+    t10 = d.t10;
+  }
+
+  static detail::DamageState damage_state(const Body& b) { return {b.E0, b.En, b.size_class, b.generation}; }
+
+  // Records the events of the new loadings (pairs touching now that were not touching at the
+  // previous step) and applies their damage; returns the breakages in event order.
+  std::vector<Breakage> record_new_loadings(const Touches& now) {
+    std::vector<Breakage> breakages;
+    const detail::DamageRule rule = detail::damage_rule(s);
+    for (const auto& [key, tc] : now) {
       if (in_contact.count(key)) continue;
       Body* A = find(tc.a);
       Body* B = tc.b >= 0 ? find(tc.b) : nullptr;
-      if (!A || (tc.b >= 0 && !B)) continue;  // a body of this pair already broke this step
-      const Vec3 p = tc.j > 0 ? Vec3(tc.pj / tc.j) : Vec3(tc.p / tc.count);
-      const Vec3 n = tc.j > 0 ? tc.nj.normalized() : tc.n.normalized();
-      Vec3 vrel = pre_velocity_at(*A, p);
-      if (B) vrel -= pre_velocity_at(*B, p);
-      const double vn = -vrel.dot(n);
-      if (!(vn > 0)) continue;
-      const double inv_m = inv_mass_along(*A, p, n) + (B ? inv_mass_along(*B, p, n) : 0.0);
-      double E = 0.5 * vn * vn / inv_m;  // J
-      if (s.contact_energy == ContactEnergy::CentroidApproach) {
-        Vec3 vcm = from_bt(A->v_pre) / units::kVelocity;
-        if (B) vcm -= from_bt(B->v_pre) / units::kVelocity;
-        const double vn_cm = std::max(0.0, -vcm.dot(n));
-        const double inv_m_red = 1.0 / A->mass + (B ? 1.0 / B->mass : 0.0);
-        E = 0.5 * vn_cm * vn_cm / inv_m_red;
-      }
-      const double kp = stiffness(mat.youngs_modulus, mat.poisson_ratio);
-      const double k_other = B ? kp : stiffness(s.anvil_youngs_modulus, s.anvil_poisson_ratio);
-      const double share_a = std::isinf(k_other) ? 1.0 : k_other / (kp + k_other);
+      if (!A || (tc.b >= 0 && !B)) continue;
+      if (A->breaking || (B && B->breaking)) continue;  // a body of this pair already broke this step
+      const Vec3 p = tc.point();
+      const Vec3 n = tc.normal();
+      const detail::ContactSide side_a = contact_side(*A);
+      std::optional<detail::ContactSide> side_b;
+      if (B) side_b = contact_side(*B);
+      const std::optional<detail::Loading> l = detail::measure_loading(
+          side_a, side_b ? &*side_b : nullptr, p, n, s.contact_energy, detail::share_of_a(mat, s, B == nullptr));
+      if (!l) continue;
       ContactEvent ev;
       ev.time = t;
       ev.body_a = A->id;
       ev.body_b = B ? B->id : -1;
-      ev.approach_speed = vn;
-      ev.energy = E;
-      ev.specific_energy_a = share_a * E / A->mass;
-      ev.specific_energy_b = B ? (1.0 - share_a) * E / B->mass : 0.0;
-      if (std::max(ev.specific_energy_a, ev.specific_energy_b) < s.min_specific_energy) continue;
-      auto apply = [&](Body& body, double e, double& before, double& after, bool& broke, double& t10) {
-        before = damage_of(body);
-        if (e < s.min_specific_energy) {
-          after = before;
-          return;
-        }
-        body.absorbed += e;
-        const bool may_break = s.rebreak || body.generation == 0;
-        const model::ImpactOutcome out = model::apply_impact(mat.gamma, body.En, e);
-        if (out.broke && may_break) {
-          broke = true;
-          after = 1.0;
-          t10 = model::t10(mat, body.size_class, e, s.e50b_reading);
-        } else if (!out.broke) {
-          body.En = out.threshold;
-          after = damage_of(body);
-        } else {
-          after = before;
-        }
-      };
-      apply(*A, ev.specific_energy_a, ev.damage_before_a, ev.damage_after_a, ev.broke_a, ev.t10_a);
-      if (B) apply(*B, ev.specific_energy_b, ev.damage_before_b, ev.damage_after_b, ev.broke_b, ev.t10_b);
+      ev.approach_speed = l->approach_speed;
+      ev.energy = l->energy;
+      ev.specific_energy_a = l->specific_energy_a;
+      ev.specific_energy_b = l->specific_energy_b;
+      if (detail::below_threshold(*l, s.min_specific_energy)) continue;
+      apply_damage(*A, ev.specific_energy_a, detail::decide_damage(mat, rule, damage_state(*A), ev.specific_energy_a),
+                   ev.damage_before_a, ev.damage_after_a, ev.broke_a, ev.t10_a);
+      if (B) {
+        apply_damage(*B, ev.specific_energy_b, detail::decide_damage(mat, rule, damage_state(*B), ev.specific_energy_b),
+                     ev.damage_before_b, ev.damage_after_b, ev.broke_b, ev.t10_b);
+      }
       events.push_back(ev);
-      if (ev.broke_a) break_body(*A, p, n, vn, inv_m, ev.t10_a);
-      if (ev.broke_b) break_body(*B, p, -n, vn, inv_m, ev.t10_b);
+      if (ev.broke_a) {
+        A->breaking = true;
+        breakages.push_back({A, p, n, l->approach_speed, l->inverse_mass, ev.t10_a});
+      }
+      if (ev.broke_b) {
+        B->breaking = true;
+        breakages.push_back({B, p, -n, l->approach_speed, l->inverse_mass, ev.t10_b});
+      }
     }
+    return breakages;
+  }
+
+  void process_contacts() {
+    const Touches now = gather_touches();
+    touching.assign(static_cast<size_t>(next_id), 0);
+    for (const auto& [key, tc] : now) {
+      if (tc.a >= 0) touching[static_cast<size_t>(tc.a)] = 1;
+      if (tc.b >= 0) touching[static_cast<size_t>(tc.b)] = 1;
+    }
+    // Replacement, in event order, once every event of the step is recorded.
+    for (const Breakage& x : record_new_loadings(now)) break_body(*x.body, x.p, x.n, x.vn, x.inv_m, x.t10);
     in_contact.clear();
-    for (auto& [key, tc] : now) in_contact[key] = true;
+    for (const auto& [key, tc] : now) in_contact[key] = true;
   }
 
   // --- pair separation bound (narrowphase skipping)
