@@ -197,7 +197,9 @@ struct Lane::Impl {
 
   // Creates a body from an exact cell given in some frame F, with F -> world = (R, t).
   // build = false: recorded only (a collected fragment), not built as a Bullet body.
-  Body& create(const ConvexPolyhedron& cell_in_F, const Mat3& R, const Vec3& tr, double density, bool build = true) {
+  // fragment = true: the collision hull is capped at fragment_hull_vertices too.
+  Body& create(const ConvexPolyhedron& cell_in_F, const Mat3& R, const Vec3& tr, double density, bool build = true,
+               bool fragment = false) {
     const MassProperties mp = mass_properties(cell_in_F);
     if (!(mp.volume > 0)) throw InputError("body with non-positive volume");
     const PrincipalFrame pf = principal_frame(mp.inertia_per_density);
@@ -221,7 +223,9 @@ struct Lane::Impl {
       bodies.push_back(std::move(b));
       return *bodies.back();
     }
-    const ConvexPolyhedron hull = simplify_hull(b->cell, s.max_hull_vertices);
+    int cap = s.max_hull_vertices;
+    if (fragment && s.fragment_hull_vertices > 0) cap = cap > 0 ? std::min(cap, s.fragment_hull_vertices) : s.fragment_hull_vertices;
+    const ConvexPolyhedron hull = simplify_hull(b->cell, cap);
     b->shape = std::make_unique<btConvexHullShape>();
     for (const Vec3& v : hull.vertices) b->shape->addPoint(vec_bt(v * units::kLength), false);
     b->shape->recalcLocalAabb();
@@ -273,6 +277,19 @@ struct Lane::Impl {
     const double wn = b.w0.norm();
     const Mat3 spin = wn > 0 ? Eigen::AngleAxisd(wn * dt, b.w0 / wn).toRotationMatrix() : Mat3::Identity();
     return {b.x0 + b.v0 * dt + 0.5 * g * dt * dt, b.v0 + g * dt, b.w0, spin * b.R0};
+  }
+
+  // Outside the anvil's footprint by more than its radius on an axis along which it moves away
+  // (or no anvil): only other bodies can deflect it back (SI state, sim-unit radius).
+  bool beyond_anvil(const Body& b) const {
+    if (!anvil) return true;
+    if (anvil_mass > 0) return false;
+    const State st = state(b);
+    const double r = units::length_to_si(b.radius);
+    for (int k = 0; k < 2; ++k) {
+      if (std::abs(st.x[k]) > L_anvil + r && st.x[k] * st.v[k] >= 0) return true;
+    }
+    return false;
   }
 
   bool touches(const Body& b) const { return static_cast<size_t>(b.id) < touching.size() && touching[static_cast<size_t>(b.id)]; }
@@ -417,7 +434,7 @@ struct Lane::Impl {
 
     double ke_frag = 0;
     for (const fragmenter::Fragment& f : fr.fragments) {
-      Body& nb = create(f.cell, R, c, mat.density, !collect_progeny);
+      Body& nb = create(f.cell, R, c, mat.density, !collect_progeny, true);
       nb.parent = parent_id;
       nb.origin = origin;
       nb.generation = gen + 1;
@@ -1026,15 +1043,27 @@ bool Lane::all_asleep() const {
 
 bool Lane::quiescent() const {
   const double g = impl_->s.gravity;
+  const double thr = impl_->s.min_specific_energy;
   for (const auto& b : impl_->bodies) {
     if (b->ballistic || !b->rb->isActive()) continue;
     const Vec3 v = from_bt(b->rb->getLinearVelocity()) / units::kVelocity;
     if (!impl_->touches(*b) && v.z() >= 0) continue;  // flying away from the anvil: separated
+    const double w = b->rb->getAngularVelocity().length();
+    if (impl_->beyond_anvil(*b)) {
+      // Past the anvil's edge and moving away from it: it can meet only the other bodies,
+      // and they fall with it, so their relative speed and spins bound the event (J/kg).
+      for (const auto& o : impl_->bodies) {
+        if (o.get() == b.get() || o->ballistic) continue;
+        const double u = (v - from_bt(o->rb->getLinearVelocity()) / units::kVelocity).norm() + w * b->size +
+                         o->rb->getAngularVelocity().length() * o->size;
+        if (u * u >= thr) return false;
+      }
+      continue;
+    }
     // Fastest this body can meet anything: its speed, the rim speed of its spin, and the
     // speed a fall from its height adds. A pair of such bodies gives each at most u^2 (J/kg).
-    const double u =
-        v.norm() + b->rb->getAngularVelocity().length() * b->size + std::sqrt(2.0 * g * std::max(0.0, impl_->centroid(*b).z()));
-    if (u * u >= impl_->s.min_specific_energy) return false;
+    const double u = v.norm() + w * b->size + std::sqrt(2.0 * g * std::max(0.0, impl_->centroid(*b).z()));
+    if (u * u >= thr) return false;
   }
   return true;
 }

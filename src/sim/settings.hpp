@@ -102,6 +102,11 @@ struct SimSettings {
   /// Maximum vertices of a fragment's collision hull; mass properties always come from the
   /// exact cell; 0 = no cap (dimensionless).
   int max_hull_vertices = 48;
+  /// Maximum vertices of a fragment's collision hull (the smaller of this and max_hull_vertices
+  /// applies to fragments; the original particles keep max_hull_vertices); 0 = no further cap
+  /// (dimensionless). 24 was measured as accurate as 48 in the follow-up study, 16 was not
+  /// (docs/simulation.md).
+  int fragment_hull_vertices = 24;
   // --- rest and sleeping
   /// A body slower than this (linear, unit: m/s) ...
   double rest_linear_speed = 2e-3;

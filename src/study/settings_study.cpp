@@ -195,8 +195,8 @@ std::vector<FollowConfig> default_followup_grid() {
   vary("refine_gaps=" + std::string(d.refine_gaps ? "false" : "true"), [](sim::SimSettings& s) { s.refine_gaps = !s.refine_gaps; });
   vary("max_time_step=1us", [](sim::SimSettings& s) { s.max_time_step = 1e-6; });
   vary("max_time_step=5us", [](sim::SimSettings& s) { s.max_time_step = 5e-6; });
-  vary("max_hull_vertices=16", [](sim::SimSettings& s) { s.max_hull_vertices = 16; });
-  vary("max_hull_vertices=24", [](sim::SimSettings& s) { s.max_hull_vertices = 24; });
+  vary("fragment_hull_vertices=16", [](sim::SimSettings& s) { s.fragment_hull_vertices = 16; });
+  vary("fragment_hull_vertices=48", [](sim::SimSettings& s) { s.fragment_hull_vertices = 48; });
   vary("solver_iterations=50", [](sim::SimSettings& s) { s.solver_iterations = 50; });
   return grid;
 }

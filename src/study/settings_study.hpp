@@ -49,7 +49,9 @@ void score_against_reference(Errors& e, const Errors& reference);
 /// energies are pooled over the materials; the distribution gap is the largest.
 namespace followup_tolerance {
 inline constexpr double kTolPsdPoints = 2.0;         ///< final progeny distribution (fragments + fines)
-inline constexpr double kTolSecondaryEvents = 0.15;  ///< number of secondary events, relative
+/// Number of secondary events, relative: above the noise floor, the reference's own distance
+/// to a reference with a 3 % smaller step cap (20.6 % measured on 2026-12-17, docs/simulation.md).
+inline constexpr double kTolSecondaryEvents = 0.25;
 inline constexpr double kTolSecondaryEnergy = 0.10;  ///< their total energy, relative
 inline constexpr double kTolRebreaks = 0.25;         ///< re-breakages, relative to max(reference, 4)
 inline constexpr double kTolKinetic = 0.05;          ///< kinetic energy at the end, relative

@@ -246,5 +246,77 @@ TEST(Followup, OneQueueOverSpecsGivesEachSpecsOwnResult) {
   EXPECT_LE(calls, 7);  // once per finished lane (and the first and last report), no polling
 }
 
+TEST(Followup, RefinedGapLetsNearlyTouchingPairsTakeLongerSteps) {
+  // Two 0.25 mm cubes face to face, 5 um apart (their bounding spheres overlap), one at rest and
+  // one sliding past it at 5 m/s: nothing closes the gap. With the spheres only, the pair
+  // allows (0 + a) / U = 2.5 um / 5 m/s = 0.5 us; along GJK's separating axis the gap is 5 um,
+  // so (5 + 2.5) um / 5 m/s = 1.5 us. Over 200 steps the hulls never overlap by more than the
+  // allowance (they do not overlap at all here: no contact event).
+  const double e = 0.25e-3, gap = 5e-6, v = 5.0;
+  double first[2] = {0, 0};
+  for (bool refine : {false, true}) {
+    SimSettings s;
+    s.gravity = 0;
+    s.refine_gaps = refine;
+    Lane lane(copper(), s, 1, AnvilDefinition::none());
+    lane.add(cube(e, Vec3(0, 0, 0), Vec3::Zero()));
+    lane.add(cube(e, Vec3(0, e + gap, 0), Vec3(v, 0, 0)));
+    first[refine] = lane.step(1.0);
+    double closest = INFINITY;
+    for (int k = 0; k < 200; ++k) {
+      lane.step(1.0);
+      const std::vector<BodyView> b = lane.bodies();
+      if (std::abs(b[1].position.x() - b[0].position.x()) < e) closest = std::min(closest, b[1].position.y() - b[0].position.y() - e);
+    }
+    EXPECT_GT(closest, -0.01 * e) << "refine " << refine;
+    EXPECT_TRUE(lane.events().empty());
+  }
+  EXPECT_NEAR(first[0], 0.01 * e / v, 1e-6 * first[0]);
+  EXPECT_NEAR(first[1], (gap + 0.01 * e) / v, 1e-3 * first[1]);
+}
+
+TEST(Followup, RefinedGapStillStopsAFastApproach) {
+  // A 0.25 mm cube at 60 m/s toward a resting one, 20 um away face to face: with the refined gap
+  // the step still shrinks as the gap closes, so the faces overlap by at most 1 % of the size
+  // and the event has the closed-form energy v^2 / 8 each.
+  const double e = 0.25e-3, v = 60.0;
+  SimSettings s;
+  s.gravity = 0;
+  Lane lane(copper(), s, 1, AnvilDefinition::none());
+  lane.add(cube(e, Vec3(0, 0, 0), Vec3::Zero()));
+  lane.add(cube(e, Vec3(0, e + 20e-6, 0), Vec3(0, -v, 0)));
+  double deepest = INFINITY;
+  for (int k = 0; k < 20000 && lane.time() < 2e-6; ++k) {
+    lane.step(1.0);
+    const std::vector<BodyView> b = lane.bodies();
+    deepest = std::min(deepest, b[1].position.y() - b[0].position.y() - e);
+  }
+  ASSERT_FALSE(lane.events().empty());
+  EXPECT_GE(deepest, -0.01 * e * (1 + 1e-6));
+  EXPECT_NEAR(lane.events()[0].specific_energy_a, v * v / 8, 1e-6 * v * v);
+}
+
+TEST(Followup, BodiesPastTheAnvilEdgeMovingTogetherAreQuiescent) {
+  // Two 0.5 mm cubes 1 mm apart, both at 10 m/s: past the anvil's edge and moving away from it
+  // they can only meet each other, at no relative speed, so the lane is quiescent; over the
+  // anvil (falling onto it) it is not, and past the edge but approaching each other at 5 m/s
+  // (u^2 = 25 J/kg above the 1 J/kg threshold) it is not either.
+  const double e = 0.5e-3, half = 0.05;
+  struct Case {
+    double x;
+    Vec3 va, vb;
+    bool quiet;
+  };
+  for (const Case& c : {Case{half + 2e-3, Vec3(10, 0, -1), Vec3(10, 0, -1), true},
+                        Case{half - 10e-3, Vec3(10, 0, -1), Vec3(10, 0, -1), false},
+                        Case{half + 2e-3, Vec3(10, 0, -1), Vec3(10, 5, -1), false}}) {
+    SimSettings s;
+    Lane lane(copper(), s, 1, AnvilDefinition::box(half));
+    lane.add(cube(e, Vec3(c.x, 0, 2e-3), c.va));
+    lane.add(cube(e, Vec3(c.x, -1.5e-3, 2e-3), c.vb));
+    EXPECT_EQ(lane.quiescent(), c.quiet) << "x " << c.x;
+  }
+}
+
 }  // namespace
 }  // namespace breaksim::sim

@@ -220,17 +220,26 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // Issue 10: the step bound by what a body can reach (StepBound::Approach) takes other steps
   // after the first impact; issue 9: the second-generation fragmenter (planned pieces, plane
   // cuts, power levels) changes every cell (fragmenter alone: 0xf5788b8b79d5fb9c; step rule
-  // alone: 0xf4839d975bc9f4db).
-  EXPECT_EQ(a.state_hash, 0xd69f252a6ebcaf53ULL) << std::hex << a.state_hash;
+  // alone: 0xf4839d975bc9f4db). 2026-12-17: anvil_normal_approach and refine_gaps on by default
+  // and fragment_hull_vertices = 24 (both options take longer steps after the breakage, the cap
+  // changes the fragments' contacts; the previous defaults keep their hash, below).
+  EXPECT_EQ(a.state_hash, 0xa8a7aca66e9b79f9ULL) << std::hex << a.state_hash;
 }
 
-TEST(Determinism, AnvilNormalApproachHasItsOwnPinnedHash) {
-  // The option takes other (longer) steps after the breakage, the same on 1 and 2 threads.
+TEST(Determinism, PreviousStepBoundsKeepTheirPinnedHashes) {
+  // With both options off (and the fragments' hulls capped at 48 as before) the previous
+  // default's hash comes out, with only the anvil option the
+  // option's pinned hash: the refined gaps and the quiescence test past the anvil's edge change
+  // nothing else. The same on 1 and 2 threads.
   DropSpec spec = small_scene(4);
-  spec.settings.anvil_normal_approach = true;
+  spec.settings.refine_gaps = false;
+  spec.settings.anvil_normal_approach = false;
+  spec.settings.fragment_hull_vertices = 0;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
-  EXPECT_EQ(a.state_hash, 0xfa4f8eb40d0755e2ULL) << std::hex << a.state_hash;
+  EXPECT_EQ(a.state_hash, 0xd69f252a6ebcaf53ULL) << std::hex << a.state_hash;
+  spec.settings.anvil_normal_approach = true;
+  EXPECT_EQ(run_drop(spec, 2).state_hash, 0xfa4f8eb40d0755e2ULL);
 }
 
 TEST(Determinism, OwnSizeStepRuleReproducesThePreviousPinnedHash) {
@@ -240,6 +249,7 @@ TEST(Determinism, OwnSizeStepRuleReproducesThePreviousPinnedHash) {
   // old rule gives 0xf5788b8b79d5fb9c, the value pinned before the step rule changed).
   DropSpec spec = small_scene(4);
   spec.settings.step_bound = StepBound::OwnSize;
+  spec.settings.fragment_hull_vertices = 0;  // fragments' hulls capped at max_hull_vertices only, as then
   EXPECT_EQ(run_drop(spec, 2).state_hash, 0xf5788b8b79d5fb9cULL);
 }
 
