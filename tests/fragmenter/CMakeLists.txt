@@ -1,2 +1,2 @@
-breaksim_test(test_fragmenter TIMEOUT 30 test_fragmenter.cpp test_region.cpp)
+breaksim_test(test_fragmenter TIMEOUT 30 test_fragmenter.cpp test_region.cpp test_pieces.cpp test_settings.cpp)
 target_link_libraries(test_fragmenter PRIVATE breaksim_fragmenter breaksim_scene)

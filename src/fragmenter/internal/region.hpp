@@ -17,6 +17,11 @@ inline constexpr double kSeedInset = 1e-9;
 /// Hard bound of the cell count accepted by any entry point, whatever the settings.
 inline constexpr int kMaxCellsHard = 200000;
 
+inline constexpr double kPi = 3.14159265358979323846;
+
+/// Radius of the ball of volume v.
+inline double equivalent_radius(double v) { return std::cbrt(3.0 * v / (4.0 * kPi)); }
+
 /// A face plane.
 struct Plane {
   Vec3 n;    ///< outward unit normal

@@ -1,0 +1,314 @@
+// The power-cell levels of fragment() (internal/levels.hpp): seed layout, weight fit, the
+// coarse level and the fine level.
+#include "fragmenter/internal/levels.hpp"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/error.hpp"
+
+namespace breaksim::fragmenter::detail {
+namespace {
+
+// Point uniformly inside the region, at least `inset` inside every face plane (rejection from
+// the bounding box); `fallback` (a point known to be inside) if none is found.
+Vec3 sample_inside(const Region& u, Rng& rng, double inset, const Vec3& fallback) {
+  for (int tries = 0; tries < 10000; ++tries) {
+    Vec3 x;
+    for (int a = 0; a < 3; ++a) x[a] = u.lo[a] + (u.hi[a] - u.lo[a]) * uniform_open01(rng);
+    bool in = true;
+    for (const Plane& pl : u.planes) in = in && pl.n.dot(x) <= pl.d - inset;
+    if (in) return x;
+  }
+  return fallback;
+}
+
+// Best-candidate placement: cell i (equivalent radius rho) prefers candidates far from the
+// seeds already placed (relative to the radii) and at the distance D from the impact point at
+// which its volume rank puts it (small cells near the impact, large far away), weighted by beta.
+class Placer {
+public:
+  Placer(const Region& u, const Vec3& inside_point, const Vec3& impact, double beta, Rng& rng)
+      : u_(u), in_(inside_point), q_(impact), beta_(beta), rng_(rng) {}
+
+  /// A seed already placed, of equivalent radius rho.
+  void add(const Vec3& x, double rho) {
+    pos_.push_back(x);
+    rad_.push_back(rho);
+  }
+
+  Vec3 place(double rho, double D) {
+    Vec3 best = in_;
+    double best_score = -1e300;
+    const double inset = std::clamp(0.3 * rho, 1e-4, 0.05);
+    for (int c = 0; c < 12; ++c) {
+      const Vec3 x = sample_inside(u_, rng_, inset, in_);
+      double sep = 1.5;
+      for (size_t j = 0; j < pos_.size(); ++j) sep = std::min(sep, (x - pos_[j]).norm() / (rho + rad_[j]));
+      if (sep * rho < 10 * kMinSeedDistance) continue;
+      const double score = std::min(sep, 1.0) - beta_ * std::abs((x - q_).norm() - D) / (rho + D + 0.05);
+      if (score > best_score) {
+        best_score = score;
+        best = x;
+      }
+    }
+    if (best_score == -1e300) best = sample_inside(u_, rng_, 1e-4, in_);
+    add(best, rho);
+    return best;
+  }
+
+private:
+  const Region& u_;
+  Vec3 in_, q_;
+  double beta_;
+  Rng& rng_;
+  std::vector<Vec3> pos_;
+  std::vector<double> rad_;
+};
+
+// Scaled volume residual: <= 1 when every cell is within tolerance.
+double fit_error(const Tessellation& t, const std::vector<double>& T, double rel, double abs) {
+  double e = 0.0;
+  for (size_t i = 0; i < T.size(); ++i) e = std::max(e, std::abs(t.cells[i].volume - T[i]) / (rel * T[i] + abs));
+  return e;
+}
+
+double residual_norm(const Tessellation& t, const std::vector<double>& T) {
+  double s = 0.0;
+  for (size_t i = 0; i < T.size(); ++i) s += (T[i] - t.cells[i].volume) * (T[i] - t.cells[i].volume);
+  return std::sqrt(s);
+}
+
+}  // namespace
+
+Layout make_layout(const Region& region, const Vec3& inside_point, const std::vector<double>& target, double inner_volume,
+                   const Vec3& impact, double beta, Rng& rng, const std::vector<std::pair<Vec3, double>>& fixed) {
+  Layout L;
+  L.target = target;
+  const int n = static_cast<int>(target.size());
+  std::vector<int> asc(n);
+  std::iota(asc.begin(), asc.end(), 0);
+  std::stable_sort(asc.begin(), asc.end(), [&](int a, int b) { return target[a] < target[b]; });
+  std::vector<double> D(n);
+  double W = inner_volume;
+  for (int i : asc) {
+    D[i] = std::cbrt(3.0 * (W + 0.5 * target[i]) / (2.0 * kPi));
+    W += target[i];
+  }
+  Placer placer(region, inside_point, impact, beta, rng);
+  for (const auto& [x, rho] : fixed) placer.add(x, rho);
+  L.seeds.resize(n);
+  L.w.resize(n);
+  for (auto it = asc.rbegin(); it != asc.rend(); ++it) {
+    const double rho = equivalent_radius(target[*it]);
+    L.seeds[*it] = placer.place(rho, D[*it]);
+    L.w[*it] = rho * rho;
+  }
+  return L;
+}
+
+// Lowers weights until every seed lies strictly inside its own power cell: w_j - w_i <= c d_ij^2
+// for every pair (c < 1). Then no cell can be empty (its seed is inside it and inside the
+// region), so no pass is spent on a guess that empties cells. Weights only decrease, one pair
+// at a time (a shortest-path-like relaxation, a few sweeps); pairs farther apart than
+// sqrt((max w - min w) / c) cannot bind and are skipped via a sort on x.
+// Returns false if it did not settle within the sweeps (the caller falls back to shrinking).
+bool make_seeds_own_cells(const std::vector<Vec3>& s, std::vector<double>& w, double c) {
+  const int n = static_cast<int>(s.size());
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return s[a].x() < s[b].x(); });
+  for (int sweep = 0; sweep < 50; ++sweep) {
+    const auto [mn, mx] = std::minmax_element(w.begin(), w.end());
+    const double reach = std::sqrt(std::max(0.0, (*mx - *mn) / c));
+    bool changed = false;
+    for (int a = 0; a < n; ++a) {
+      const int i = order[a];
+      for (int b = a + 1; b < n && s[order[b]].x() - s[i].x() < reach; ++b) {
+        const int j = order[b];
+        const double lim = c * (s[i] - s[j]).squaredNorm();
+        if (w[j] - w[i] > lim) {
+          w[j] = w[i] + lim;
+          changed = true;
+        } else if (w[i] - w[j] > lim) {
+          w[i] = w[j] + lim;
+          changed = true;
+        }
+      }
+    }
+    if (!changed) return true;
+  }
+  return false;
+}
+
+Tessellation fit_weights(Tessellator& tess, Layout& L, const FitOptions& o, int& tessellations, bool warm) {
+  const int n = static_cast<int>(L.seeds.size());
+  if (o.own_cell_margin > 0 && !warm) make_seeds_own_cells(L.seeds, L.w, o.own_cell_margin);
+  Tessellation t = tess.run(L.seeds, &L.w, true);
+  ++tessellations;
+  // An initial guess that still empties a cell is shrunk toward the plain Voronoi diagram (never empty).
+  for (int shrink = 0; t.empty > 0 && shrink < 4; ++shrink) {
+    for (double& w : L.w) w *= shrink == 3 ? 0.0 : 0.25;
+    t = tess.run(L.seeds, &L.w, true);
+    ++tessellations;
+  }
+  for (int it = 0; it < o.max_newton; ++it) {
+    if (fit_error(t, L.target, o.rel_tol, o.abs_tol) <= 1.0) break;
+    std::vector<Eigen::Triplet<double>> trip;
+    std::vector<double> diag(n, 0.0);
+    for (int i = 0; i < n; ++i) {
+      const CellData& cd = t.cells[i];
+      for (size_t k = 0; k < cd.nbr.size(); ++k) {
+        const int j = cd.nbr[k];
+        if (j < 0 || j == i || j >= n) continue;
+        const double c = 0.25 * cd.area[k] / (L.seeds[i] - L.seeds[j]).norm();  // half of A/(2d): both sides add
+        trip.emplace_back(i, j, -c);
+        trip.emplace_back(j, i, -c);
+        diag[i] += c;
+        diag[j] += c;
+      }
+    }
+    double dmax = 0.0, dsum = 0.0;
+    int dn = 0;
+    for (double d : diag) {
+      dmax = std::max(dmax, d);
+      if (d > 0) {
+        dsum += d;
+        ++dn;
+      }
+    }
+    const double dmean = dn ? dsum / dn : 1.0;
+    for (int i = 0; i < n; ++i) trip.emplace_back(i, i, (diag[i] > 0 ? diag[i] : dmean) + 1e-9 * dmax);
+    Eigen::SparseMatrix<double> H(n, n);
+    H.setFromTriplets(trip.begin(), trip.end());
+    Eigen::VectorXd r(n);
+    for (int i = 0; i < n; ++i) r[i] = L.target[i] - t.cells[i].volume;
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(H);
+    if (solver.info() != Eigen::Success) break;
+    const Eigen::VectorXd dw = solver.solve(r);
+    if (!dw.allFinite()) break;
+    const double r0 = residual_norm(t, L.target);
+    // Predicted step bound: the face between neighbours i and j moves by (dw_j - dw_i) / (2 d_ij)
+    // into cell i; a step that moves a face by more than `step_face_limit` of the cell's
+    // equivalent radius would likely empty or invert it, so the step starts shorter instead of
+    // being found by halving (each halving is a pass).
+    double alpha = 1.0;
+    if (o.step_face_limit > 0) {
+      for (int i = 0; i < n; ++i) {
+        const CellData& cd = t.cells[i];
+        if (!(cd.volume > 0)) continue;
+        const double ri = equivalent_radius(cd.volume);
+        for (int j : cd.nbr) {
+          if (j < 0 || j == i || j >= n) continue;
+          const double shift = (dw[j] - dw[i]) / (2.0 * (L.seeds[i] - L.seeds[j]).norm());
+          if (alpha * shift > o.step_face_limit * ri) alpha = o.step_face_limit * ri / shift;
+        }
+      }
+    }
+    bool accepted = false;
+    for (int ls = 0; ls < 6 && !accepted; ++ls, alpha *= 0.5) {
+      std::vector<double> w2 = L.w;
+      for (int i = 0; i < n; ++i) w2[i] += alpha * dw[i];
+      Tessellation t2 = tess.run(L.seeds, &w2, true);
+      ++tessellations;
+      if (t2.empty <= t.empty && residual_norm(t2, L.target) < (1.0 - 0.25 * alpha) * r0) {
+        L.w = std::move(w2);
+        t = std::move(t2);
+        accepted = true;
+      }
+    }
+    if (!accepted) break;
+  }
+  return t;
+}
+
+Vec3 point_near(const Region& r, const Vec3& impact, const Vec3& centre, double depth, double inset) {
+  const double dist = (impact - centre).norm();
+  double t = dist > 0 ? std::clamp(depth / dist, 0.02, 1.0) : 1.0;
+  for (int k = 0; k < 40; ++k, t = std::min(1.0, 1.5 * t)) {
+    const Vec3 p = impact + t * (centre - impact);
+    if (inside(r, p, inset)) return p;
+    if (t >= 1.0) break;
+  }
+  return centre;
+}
+
+CoarseLevel fit_coarse_level(const Region& region, const Vec3& region_inside, const std::vector<PlannedFragment>& plan,
+                             const Vec3& impact, const std::optional<Vec3>& slab_seed, const FragmenterSettings& st,
+                             const FitOptions& fit, Rng& rng) {
+  CoarseLevel out;
+  const int nF = static_cast<int>(plan.size());
+  // Two power levels when there are many fragments: the `coarse_cells` largest and one "rest"
+  // cell at the impact are fitted first (few cells: cheap passes); the rest cell is then cut
+  // into the finer fragments and the fines cells.
+  int K = (st.coarse_cells > 0 && nF > st.coarse_cells + st.coarse_cells / 2) ? st.coarse_cells : 0;
+  K = std::min(K, nF - 1);
+  out.K = K;
+  if (K <= 0) return out;
+  double rest = region.volume;
+  std::vector<double> coarse;
+  for (int j = 0; j < K; ++j) {
+    coarse.push_back(plan[j].volume);
+    rest -= plan[j].volume;
+  }
+  const double rho_rest = equivalent_radius(rest);
+  const Vec3 rest_seed = point_near(region, impact, region_inside, 0.7 * rho_rest, 1e-3);
+  Layout& L0 = out.layout;
+  L0 = make_layout(region, region_inside, coarse, rest, impact, st.impact_refinement, rng, {{rest_seed, rho_rest}});
+  // The largest fragment, when planned near the parent's size, is a slab across the parent's
+  // shortest axis on the side away from the impact (the caller's `slab_seed`): only a cut across
+  // the thinnest direction leaves a piece as wide as the parent in its two larger extents.
+  if (slab_seed) {
+    const Vec3& x = *slab_seed;
+    if (inside(region, x, 1e-3) && (x - rest_seed).norm() > 1e-3) L0.seeds[0] = x;
+  }
+  L0.seeds.push_back(rest_seed);
+  L0.w.push_back(rho_rest * rho_rest);
+  L0.target.push_back(rest);
+  check_seeds(region, L0.seeds);
+  Tessellator tess0(region);
+  Tessellation& T0 = out.cells;
+  T0 = fit_weights(tess0, L0, fit, out.tessellations);
+  // Size correction of the coarse cells (cheap: few cells): a cell whose sieve size came out
+  // off its planned size gets the volume that, at its present shape, has the planned size;
+  // the coarse cells together keep their volume, the rest cell keeps its own.
+  for (int round = 0; round < st.coarse_size_rounds && T0.empty == 0; ++round) {
+    double before = 0.0, after = 0.0;
+    std::vector<double> want(K);
+    for (int j = 0; j < K; ++j) {
+      const double sz = sieve_size(T0.cells[j].poly);
+      want[j] = T0.cells[j].volume * std::pow(plan[j].size / sz, 3.0);
+      before += T0.cells[j].volume;
+      after += want[j];
+    }
+    for (int j = 0; j < K; ++j) L0.target[j] = want[j] * before / after;
+    L0.target[K] = region.volume - before;
+    T0 = fit_weights(tess0, L0, fit, out.tessellations, /*warm=*/true);
+  }
+  out.cells_computed = tess0.cells_computed();
+  if (T0.cells[K].volume > 0) out.rest = region_of_cell(T0.cells[K].poly, out.rest_inside);
+  return out;
+}
+
+FineLevel fit_fine_level(const Region& region, const Vec3& region_inside, std::vector<double> targets, const Vec3& impact,
+                         double impact_refinement, const FitOptions& fit, int cells_before, int max_cells, Rng& rng) {
+  FineLevel out;
+  {
+    const double sum = std::accumulate(targets.begin(), targets.end(), 0.0);
+    for (double& v : targets) v *= region.volume / sum;  // the targets fill the region exactly
+  }
+  out.layout = make_layout(region, region_inside, targets, 0.0, impact, impact_refinement, rng);
+  check_seeds(region, out.layout.seeds);
+  if (cells_before + static_cast<int>(out.layout.seeds.size()) > max_cells) {
+    throw InputError("fragmenter: more cells than max_cells");
+  }
+  Tessellator tess1(region);
+  out.cells = fit_weights(tess1, out.layout, fit, out.tessellations);
+  out.cells_computed = tess1.cells_computed();
+  return out;
+}
+
+}  // namespace breaksim::fragmenter::detail
