@@ -16,7 +16,7 @@ mkdir -p build-fuzz
 srcs=(tests/fuzz/fuzz_inputs.cpp src/scene/toml_reader.cpp src/scene/materials.cpp src/scene/mesh.cpp
       src/scene/drop_scene.cpp src/core/units.cpp src/core/text.cpp src/core/geometry.cpp src/core/output_dir.cpp
       src/core/size_distribution.cpp src/model/material.cpp src/model/tavares.cpp src/sim/convex_hull.cpp
-      src/sim/settings.cpp)
+      src/sim/settings.cpp src/fragmenter/settings.cpp src/scene/fragmenter_settings.cpp)
 bin=build-fuzz/fuzz_inputs
 if [ ! -x "$bin" ] || [ -n "$(find src tests/fuzz \( -name '*.cpp' -o -name '*.hpp' \) -newer "$bin" 2>/dev/null | head -1)" ]; then
   echo "fuzz: building $bin" >&2

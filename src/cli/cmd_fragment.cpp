@@ -1,5 +1,6 @@
 #include "cli/cmd_fragment.hpp"
 #include "cli/cli_common.hpp"
+#include "cli/drop_report.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -40,6 +41,7 @@ struct FragmentOptions {
   std::string d_min = "0.25mm";
   std::string impact;
   long long seed = 1;
+  std::string settings;  // TOML file with a [fragmenter] table; empty: the defaults
   std::string out;
   bool force = false;
 };
@@ -101,6 +103,7 @@ int run_fragment(const FragmentOptions& o) {
   job.d_min = parse_quantity(o.d_min, Dimension::Length, "--d-min");
   job.impact = parse_impact(o.impact);
   job.seed = static_cast<std::uint64_t>(o.seed);
+  if (!o.settings.empty()) job.settings = scene::load_fragmenter_settings(o.settings);
   const scene::PreparedFragment s = scene::prepare_fragment(job);
   if (!s.warning.empty()) std::cerr << "breaksim: warning: " << s.warning << "\n";
   const fragmenter::FragmenterSettings& st = s.settings;
@@ -133,6 +136,8 @@ int run_fragment(const FragmentOptions& o) {
   j["max_psd_error_points"] = c.max_error;
   j["max_resolved_psd_error_points"] = c.max_resolved_error;
   j["seconds"] = seconds;
+  j["settings_file"] = o.settings;
+  j["fragmenter"] = fragmenter_json(st);  // every setting used, d_min included
   write_file_atomic(dir.file("fragments.csv"), fragments_csv(r));
   write_file_atomic(dir.file("psd.csv"), psd_csv(c));
   write_file_atomic(dir.file("fragments.obj"), fragments_obj(r));
@@ -256,6 +261,8 @@ void add_fragment_command(CLI::App& app, int& exit_code) {
   c->add_option("--seed", o->seed, "Seed of the random generator, 0 .. 2^63-1")
       ->check(integer_in(0, kMaxSeed))
       ->capture_default_str();
+  c->add_option("--settings", o->settings,
+                "TOML file with a [fragmenter] table: the fragmenter's settings (docs/fragmenter.md); d_min is --d-min's");
   c->add_option("--out", o->out, "Output folder (written atomically)")->required();
   add_force_flag(c, o->force);
   c->callback([o, &exit_code] { exit_code = run_fragment(*o); });

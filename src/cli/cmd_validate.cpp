@@ -291,6 +291,7 @@ int run(const ValidateOptions& o) {
   j["wall_seconds"] = wall;
   j["threads"] = o.threads;
   j["settings"] = settings_json(base.spec.settings);
+  j["fragmenter"] = fragmenter_json(sim::fragmenter_settings(base.spec.settings));
   write_file_atomic(out.file("summary.json"), j.dump(2) + "\n");
   out.commit();
   std::cerr << "validate: " << inside << "/" << rows_total

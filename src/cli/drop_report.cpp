@@ -19,6 +19,14 @@ nlohmann::ordered_json settings_json(const sim::SimSettings& s) {
   return j;
 }
 
+nlohmann::ordered_json fragmenter_json(const fragmenter::FragmenterSettings& s) {
+  nlohmann::ordered_json j;
+  for (const fragmenter::FragmenterField& f : fragmenter::fragmenter_fields()) {
+    std::visit([&](const auto& v) { j[f.json_key] = v; }, fragmenter::fragmenter_value(s, f));
+  }
+  return j;
+}
+
 void write_drop_outputs(const std::filesystem::path& dir, const scene::DropScene& sc, const sim::DropResult& r) {
   nlohmann::ordered_json j;
   j["scene"] = {{"source", sc.source},
@@ -34,6 +42,7 @@ void write_drop_outputs(const std::filesystem::path& dir, const scene::DropScene
                 {"time_limit_s", sc.spec.time_limit},
                 {"after_s", sc.spec.after}};
   j["settings"] = settings_json(sc.spec.settings);
+  j["fragmenter"] = fragmenter_json(sim::fragmenter_settings(sc.spec.settings));  // as the lanes pass them
   nlohmann::ordered_json parts = nlohmann::ordered_json::array();
   int broken = 0;
   for (const sim::DropParticle& p : r.particles) {

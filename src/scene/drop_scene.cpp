@@ -10,6 +10,7 @@
 #include "model/tavares.hpp"
 #include "scene/materials.hpp"
 #include "scene/mesh.hpp"
+#include "scene/internal/fragmenter_settings.hpp"
 #include "scene/internal/toml_reader.hpp"
 
 namespace breaksim::scene {
@@ -226,6 +227,13 @@ DropScene read_drop_scene(const toml::table& t, const std::string& path, const s
     cam->reject_unknown();
   }
   if (auto st = r.table_opt("settings")) read_settings(*st, sc.spec.settings);
+  // The fragmenter's settings; its d_min and impact_refinement are the simulation's (one source).
+  if (auto fr = r.table_opt("fragmenter")) {
+    read_fragmenter_settings(
+        *fr, sc.spec.settings.fragmenter,
+        {{"d_min", "set by the scene's d_min (top level), which the simulation passes to the fragmenter"},
+         {"impact_refinement", "set by settings.impact_refinement, which the simulation passes to the fragmenter"}});
+  }
   r.reject_unknown();
   // The default energy belongs to the default material and size: re-resolve it if they changed.
   if (!c.energy && !c.velocity && !c.height && !c.probability) c.probability = 0.5;

@@ -30,12 +30,13 @@ PreparedFragment prepare_fragment(const FragmentJob& job) {
     if (!(t10 > 0 && t10 < 100)) throw InputError("--t10: " + format_number(t10) + " is outside (0, 100)");
   }
   const LoadedShape shape = load_shape(job.mesh);
-  fragmenter::FragmenterSettings settings;
+  fragmenter::FragmenterSettings settings = job.settings;
   settings.d_min = job.d_min;
   if (!(job.d_min > 0)) throw InputError("--d-min: must be positive");
   if (!(job.d_min < L)) {
     throw InputError("--d-min: " + format_number(job.d_min) + " m must be below the parent size " + format_number(L) + " m");
   }
+  fragmenter::validate_settings(settings, "settings", "fragmenter.");
   fragmenter::FragmentRequest request{scaled_to_sieve_size(shape.shape, L), material.density,
                                       model::progeny_distribution(material, L, t10), job.impact, job.seed};
   return PreparedFragment{material, L, t10, std::move(request), settings, shape.warning};

@@ -21,6 +21,9 @@ struct FragmentJob {
   double d_min = 0.25e-3;               ///< minimum fragment size (unit: m), in (0, L)
   std::optional<Vec3> impact;           ///< impact point in the parent's frame (unit: m)
   std::uint64_t seed = 1;               ///< the fragmenter's only source of randomness
+  /// The fragmenter's settings (e.g. from load_fragmenter_settings); their d_min is replaced by
+  /// the job's `d_min`.
+  fragmenter::FragmenterSettings settings;
 };
 
 /// A checked job, ready for fragmenter::fragment(request, settings).
@@ -29,11 +32,17 @@ struct PreparedFragment {
   double size = 0.0;                        ///< (unit: m)
   double t10 = 0.0;                         ///< target t10 (mass %)
   fragmenter::FragmentRequest request;      ///< parent scaled to `size`, the model's progeny target
-  fragmenter::FragmenterSettings settings;  ///< defaults with the job's d_min
+  fragmenter::FragmenterSettings settings;  ///< the job's settings with the job's d_min
   std::string warning;                      ///< e.g. a non-convex mesh replaced by its hull
 };
 
 /// Loads the material and the shape and checks every field; throws InputError naming the option.
 PreparedFragment prepare_fragment(const FragmentJob& job);
+
+/// The fragmenter's settings from a TOML file holding one [fragmenter] table (any field of
+/// fragmenter::fragmenter_fields() but d_min, which the `fragment` command takes from --d-min;
+/// others keep their defaults). Throws InputError naming the file and the key for a missing
+/// table, an unknown key or a value out of its range.
+fragmenter::FragmenterSettings load_fragmenter_settings(const std::string& path);
 
 }  // namespace breaksim::scene

@@ -1,3 +1,4 @@
 add_library(breaksim_sim STATIC settings.cpp convex_hull.cpp lane.cpp drop.cpp)
-# The fragmenter is used inside lane.cpp only (no sim header includes it): PRIVATE.
-target_link_libraries(breaksim_sim PUBLIC breaksim_model Threads::Threads PRIVATE breaksim_fragmenter PkgConfig::BULLET)
+# SimSettings carries the fragmenter's settings (fragmenter/settings.hpp, no Voro++ in it), so
+# the fragmenter is PUBLIC; fragment() itself is called inside lane.cpp only.
+target_link_libraries(breaksim_sim PUBLIC breaksim_model breaksim_fragmenter Threads::Threads PRIVATE PkgConfig::BULLET)

@@ -401,10 +401,8 @@ struct Lane::Impl {
 
     fragmenter::FragmentRequest req{b.cell, mat.density, model::progeny_distribution(mat, b.size_class, t10, s.progeny_model),
                                     R.transpose() * (p - c), fragment_seed(seed, static_cast<std::uint64_t>(b.id))};
-    fragmenter::FragmenterSettings fs;
-    fs.d_min = s.d_min;
-    fs.impact_refinement = s.impact_refinement;
-    const fragmenter::FragmentResult fr = fragmenter::fragment(req, fs);
+    // The scene's [fragmenter] settings with the simulation's d_min and impact_refinement.
+    const fragmenter::FragmentResult fr = fragmenter::fragment(req, fragmenter_settings(s));
     timing.fragmenter += seconds_since(t_frag0);
 
     const int parent_id = b.id, origin = b.origin, gen = b.generation;

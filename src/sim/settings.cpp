@@ -140,6 +140,13 @@ SettingValue setting_value(const SimSettings& s, const SettingField& f) {
   return std::visit(Get{s}, f.member);
 }
 
+fragmenter::FragmenterSettings fragmenter_settings(const SimSettings& s) {
+  fragmenter::FragmenterSettings f = s.fragmenter;
+  f.d_min = s.d_min;
+  f.impact_refinement = s.impact_refinement;
+  return f;
+}
+
 void validate_settings(const SimSettings& s, const std::string& where) {
   auto bad = [&](const SettingField& f, const std::string& what) {
     throw InputError(where + ": settings." + f.name + ": " + what);
@@ -153,6 +160,7 @@ void validate_settings(const SimSettings& s, const std::string& where) {
     }
   }
   if (s.min_time_step > s.max_time_step) bad(*find_setting("min_time_step"), find_setting("min_time_step")->range);
+  fragmenter::validate_settings(fragmenter_settings(s), where, "fragmenter.");
 }
 
 }  // namespace breaksim::sim

@@ -10,6 +10,7 @@
 
 #include "core/enum_names.hpp"
 #include "core/units.hpp"
+#include "fragmenter/settings.hpp"
 #include "model/tavares.hpp"
 
 namespace breaksim::sim {
@@ -123,6 +124,10 @@ struct SimSettings {
   SpawnVelocity spawn_velocity = SpawnVelocity::PostLoading;
   /// Refinement of fragment sizes toward the contact point (passed to the fragmenter).
   double impact_refinement = 1.0;
+  /// The fragmenter's settings for every breakage (a scene's [fragmenter] table). Its d_min and
+  /// impact_refinement are not used: the simulation's own d_min and impact_refinement above are
+  /// the single source of those two (see fragmenter_settings()); scenes refuse them in [fragmenter].
+  fragmenter::FragmenterSettings fragmenter;
   /// Fragments may break again on later contacts.
   bool rebreak = true;
   // --- anvil
@@ -170,9 +175,14 @@ const SettingField* find_setting(const std::string& name);
 using SettingValue = std::variant<double, int, bool, std::string>;
 SettingValue setting_value(const SimSettings& s, const SettingField& f);
 
+/// The settings the simulation passes to the fragmenter: s.fragmenter with d_min and
+/// impact_refinement replaced by the simulation's own (s.d_min, s.impact_refinement).
+fragmenter::FragmenterSettings fragmenter_settings(const SimSettings& s);
+
 /// Checks every field's range (and min_time_step <= max_time_step); throws InputError
-/// "<where>: settings.<name>: must be ...". Called by sim at its entry (run_drop, Lane) and by
-/// the scene reader, which names the file.
+/// "<where>: settings.<name>: must be ...", then the fragmenter's settings as passed
+/// (fragmenter_settings(s)): "<where>: fragmenter.<name>: must be ...". Called by sim at its
+/// entry (run_drop, Lane) and by the scene reader, which names the file.
 void validate_settings(const SimSettings& s, const std::string& where);
 
 }  // namespace breaksim::sim

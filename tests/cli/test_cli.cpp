@@ -120,6 +120,27 @@ TEST(CliFragment, WritesEveryFileWithExactHeaders) {
                           "max_psd_error_points", "seconds"}) {
     EXPECT_NE(json.find(std::string("\"") + key + "\""), std::string::npos) << key;
   }
+  // Every fragmenter setting used, d_min from --d-min.
+  for (const char* key : {"\"fragmenter\": {", "\"d_min_m\": 0.00025", "\"max_cells\": 4000", "\"learn_shape\": false",
+                          "\"settings_file\": \"\""}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  }
+  // A settings file's [fragmenter] values reach the fragmenter and the summary: without plane
+  // cuts the same seed cuts other fragments.
+  const std::string settings = dir + "_settings.toml";
+  std::ofstream(settings) << "[fragmenter]\ncap_pieces = 0\nfines_classes = 3\n";
+  const std::string dir3 = temp_dir("fragment_settings");
+  ASSERT_EQ(
+      run("fragment --material copper_ore --size 5.47mm --energy 445.3 --seed 1 --settings " + settings + " --out " + dir3).code,
+      0);
+  const std::string json3 = read_text(dir3 + "/summary.json");
+  for (const std::string& key :
+       {std::string("\"cap_pieces\": 0"), std::string("\"fines_classes\": 3"), "\"settings_file\": \"" + settings + "\""}) {
+    EXPECT_NE(json3.find(key), std::string::npos) << key;
+  }
+  EXPECT_NE(read_text(dir3 + "/fragments.csv"), read_text(dir + "/fragments.csv"));
+  std::filesystem::remove_all(dir3);
+  std::filesystem::remove(settings);
   // --t10 and a built-in mesh; the same seed gives the same fragments file.
   const std::string dir2 = temp_dir("fragment_t10");
   ASSERT_EQ(run("fragment --t10 5 --mesh cube --seed 2 --out " + dir2).code, 0);
@@ -213,13 +234,14 @@ TEST(CliDrop, SceneFileRunsAndWritesEveryOutput) {
                                         "material = \"limestone\"\nsize = \"5.47 mm\"\nshape = \"cube\"\ncount = 3\n"
                                         "energy = \"60 J/kg\"\nseed = 4\nd_min = \"1 mm\"\ntime_limit = \"0.2 ms\"\n"
                                         "[camera]\nposition = [0.2, -0.15, 0.1]\ntarget = [0.0, 0.0, 0.0]\nfov_deg = 35\n"
-                                        "[settings]\nrestitution = 0.4\n");
+                                        "[settings]\nrestitution = 0.4\n[fragmenter]\ncoarse_cells = 5\n");
   const Result r = run("drop --scene " + scene + " --out " + dir + " --vtk " + vtk + " --vtk-interval 0.05ms --threads 2");
   ASSERT_EQ(r.code, 0);
   const std::string json = read_text(dir + "/summary.json");
   for (const char* key : {"initial_mass_kg", "body_mass_kg", "fines_mass_kg", "mass_error_relative", "kinetic_energy_created_J",
                           "wall_seconds", "steps", "state_hash", "absorbed_specific_energy_J_per_kg", "fracture_energy_J_per_kg",
-                          "t10_target", "t10_resolved", "fragments", "\"restitution\": 0.4"}) {
+                          "t10_target", "t10_resolved", "fragments", "\"restitution\": 0.4", "\"fragmenter\": {",
+                          "\"coarse_cells\": 5", "\"d_min_m\": 0.001", "\"fines_classes\": 8"}) {
     EXPECT_NE(json.find(std::string(key)), std::string::npos) << key;
   }
   EXPECT_EQ(lines(read_text(dir + "/events.csv"))[0].substr(0, 12), "lane,time_s,");

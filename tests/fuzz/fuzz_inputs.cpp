@@ -2,7 +2,8 @@
 // Built with clang (-fsanitize=fuzzer,address,undefined) by scripts/fuzz.sh, not by CMake.
 // The property: any input either loads or raises InputError; anything else (a crash, a
 // sanitizer report, another exception type) is a finding.
-//   FUZZ_TARGET=toml: the bytes are a scene file (and, separately, a material file)
+//   FUZZ_TARGET=toml: the bytes are a scene file (and, separately, a material file and the
+//                     `fragment` command's [fragmenter] settings file)
 //   FUZZ_TARGET=mesh: byte 0 picks the format (obj, stl, ply), the rest is the file
 #include <unistd.h>
 
@@ -14,6 +15,7 @@
 
 #include "core/error.hpp"
 #include "scene/drop_scene.hpp"
+#include "scene/fragment_job.hpp"
 #include "scene/materials.hpp"
 #include "scene/mesh.hpp"
 
@@ -38,6 +40,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     write(path, data, size);
     try {
       breaksim::scene::load_drop_scene(path);
+    } catch (const breaksim::InputError&) {
+    }
+    try {
+      breaksim::scene::load_fragmenter_settings(path);
     } catch (const breaksim::InputError&) {
     }
     std::remove(path.c_str());

@@ -8,9 +8,12 @@
 #include <sstream>
 #include <string>
 #include <unistd.h>
+#include <utility>
+#include <vector>
 
 #include "core/error.hpp"
 #include "scene/drop_scene.hpp"
+#include "scene/fragment_job.hpp"
 #include "scene/internal/toml_reader.hpp"
 #include "scene/vtk_output.hpp"
 
@@ -135,6 +138,89 @@ restitution = 0.4
   expect_input_error([&] { load_drop_scene(write_file(d / "r.toml", "[settings]\nrestitution = 2\n")); },
                      {"r.toml", "settings.restitution"});
   expect_input_error([&] { load_drop_scene(write_file(d / "two.toml", "velocity = 3\nheight = 1\n")); }, {"two.toml"});
+  fs::remove_all(d);
+}
+
+// A [fragmenter] table is read through the fragmenter's field table into the simulation's
+// settings; d_min and impact_refinement stay the simulation's, unknown keys and bad values are
+// refused with the key's full name.
+TEST(DropScene, FragmenterTableReachesTheSimulationsSettings) {
+  const fs::path d = temp_dir("fragmenter");
+  const std::string path = write_file(d / "s.toml", R"(d_min = "0.4 mm"
+[settings]
+impact_refinement = 0.5
+[fragmenter]
+max_cells = 3000
+cap_pieces = 2
+cap_min_size = 0.5
+uniform_in_piece = false
+volume_tolerance = "0.02"
+fines_classes = 3
+)");
+  const DropScene sc = load_drop_scene(path);
+  const fragmenter::FragmenterSettings& f = sc.spec.settings.fragmenter;
+  EXPECT_EQ(f.max_cells, 3000);
+  EXPECT_EQ(f.cap_pieces, 2);
+  EXPECT_EQ(f.cap_min_size, 0.5);
+  EXPECT_FALSE(f.uniform_in_piece);
+  EXPECT_EQ(f.volume_tolerance, 0.02);
+  EXPECT_EQ(f.fines_classes, 3);
+  EXPECT_EQ(f.coarse_cells, fragmenter::FragmenterSettings{}.coarse_cells);  // the others keep their defaults
+  // What the lanes pass to the fragmenter: these, with the simulation's d_min and impact_refinement.
+  const fragmenter::FragmenterSettings passed = sim::fragmenter_settings(sc.spec.settings);
+  EXPECT_EQ(passed.d_min, 0.4e-3);
+  EXPECT_EQ(passed.impact_refinement, 0.5);
+  EXPECT_EQ(passed.max_cells, 3000);
+  // Without a table: the defaults.
+  EXPECT_EQ(load_drop_scene(write_file(d / "none.toml", "count = 2\n")).spec.settings.fragmenter.max_cells, 4000);
+  const std::vector<std::pair<std::string, std::vector<std::string>>> bad = {
+      {"[fragmenter]\nd_min = \"1 mm\"\n", {"fragmenter.d_min", "scene's d_min"}},
+      {"[fragmenter]\nimpact_refinement = 2\n", {"fragmenter.impact_refinement", "settings.impact_refinement"}},
+      {"[fragmenter]\nwobble = 1\n", {"fragmenter.wobble", "unknown key"}},
+      {"[fragmenter]\nmax_cells = 1\n", {"fragmenter.max_cells", "[2, 200000]"}},
+      {"[fragmenter]\nmax_cells = 4294967297\n", {"fragmenter.max_cells", "[2, 200000]"}},
+      {"[fragmenter]\ncap_pieces = 1.5\n", {"fragmenter.cap_pieces", "integer"}},
+      {"[fragmenter]\nslab_depth = 1\n", {"fragmenter.slab_depth", "(0, 1)"}},
+      {"[fragmenter]\nown_cell_margin = -0.1\n", {"fragmenter.own_cell_margin", "[0, 1)"}},
+      {"[fragmenter]\nlearn_shape = 1\n", {"fragmenter.learn_shape", "true or false"}},
+      {"[fragmenter]\ncap_min_size = \"2 mm\"\n", {"fragmenter.cap_min_size"}},
+      {"fragmenter = 3\n", {"fragmenter", "table"}},
+  };
+  for (size_t i = 0; i < bad.size(); ++i) {
+    const std::string file = write_file(d / ("bad" + std::to_string(i) + ".toml"), bad[i].first);
+    std::vector<std::string> needles = bad[i].second;
+    needles.push_back(file);
+    try {
+      load_drop_scene(file);
+      ADD_FAILURE() << bad[i].first << ": no InputError";
+    } catch (const InputError& e) {
+      for (const std::string& n : needles) EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what();
+    }
+  }
+  fs::remove_all(d);
+}
+
+// The `fragment` command's settings file: one [fragmenter] table, d_min from --d-min.
+TEST(FragmentJob, SettingsFileReachesThePreparedSettings) {
+  const fs::path d = temp_dir("fragment_settings");
+  const std::string path = write_file(d / "f.toml", "[fragmenter]\nimpact_refinement = 0\nfines_cells = 7\n");
+  FragmentJob job;
+  job.t10 = 10.0;
+  job.d_min = 0.3e-3;
+  job.settings = load_fragmenter_settings(path);
+  EXPECT_EQ(job.settings.impact_refinement, 0.0);
+  EXPECT_EQ(job.settings.fines_cells, 7);
+  const PreparedFragment p = prepare_fragment(job);
+  EXPECT_EQ(p.settings.fines_cells, 7);
+  EXPECT_EQ(p.settings.impact_refinement, 0.0);
+  EXPECT_EQ(p.settings.d_min, 0.3e-3);  // --d-min's
+  expect_input_error([&] { load_fragmenter_settings(write_file(d / "dm.toml", "[fragmenter]\nd_min = 0.001\n")); },
+                     {"dm.toml", "fragmenter.d_min", "--d-min"});
+  expect_input_error([&] { load_fragmenter_settings(write_file(d / "e.toml", "")); }, {"e.toml", "[fragmenter]"});
+  expect_input_error([&] { load_fragmenter_settings(write_file(d / "top.toml", "count = 3\n[fragmenter]\n")); },
+                     {"top.toml", "count", "unknown key"});
+  expect_input_error([&] { load_fragmenter_settings(write_file(d / "r.toml", "[fragmenter]\nfine_fit_mass = 2\n")); },
+                     {"r.toml", "fragmenter.fine_fit_mass", "[0, 1]"});
   fs::remove_all(d);
 }
 

@@ -104,6 +104,75 @@ TEST(SettingsAtEntry, LaneRejectsWhatWouldDivideByZeroOrNeverEnd) {
   EXPECT_NO_THROW(Lane(copper(), SimSettings{}, 1, AnvilDefinition::none()));
 }
 
+// The fragmenter's settings travel in SimSettings::fragmenter; d_min and impact_refinement are
+// the simulation's own, and the whole is checked at the simulation's entry.
+TEST(SettingsAtEntry, FragmenterSettingsAreCheckedWithTheSimulations) {
+  SimSettings s;
+  s.d_min = 0.4e-3;
+  s.impact_refinement = 0.25;
+  s.fragmenter.d_min = 1.0;  // never used: the simulation's d_min is the single source
+  s.fragmenter.impact_refinement = 7.0;
+  s.fragmenter.max_cells = 1234;
+  const fragmenter::FragmenterSettings f = fragmenter_settings(s);
+  EXPECT_EQ(f.d_min, 0.4e-3);
+  EXPECT_EQ(f.impact_refinement, 0.25);
+  EXPECT_EQ(f.max_cells, 1234);
+  EXPECT_NO_THROW(validate_settings(s, "test"));
+  s.fragmenter.max_cells = 1;
+  EXPECT_EQ(input_error([&] { validate_settings(s, "test"); }), "test: fragmenter.max_cells: must be in [2, 200000]");
+  EXPECT_NE(input_error([&] { Lane lane(copper(), s, 1); }).find("fragmenter.max_cells"), std::string::npos);
+  s = SimSettings{};
+  s.fragmenter.volume_tolerance = std::nan("");
+  EXPECT_NE(input_error([&] { Lane lane(copper(), s, 1); }).find("fragmenter.volume_tolerance: must be finite"),
+            std::string::npos);
+}
+
+// Breaks one cube on the anvil with settings `s`; the lane's fines records and bodies after it.
+struct Broken {
+  std::vector<FinesRecord> fines;
+  std::vector<BodyView> bodies;
+};
+Broken break_one(const SimSettings& s) {
+  Lane lane(copper(), s, 11);
+  InitialBody b;
+  b.shape = transformed(make_box(Vec3::Constant(2.5e-3)), Mat3::Identity(), Vec3(0, 0, 2.5e-3 + 1e-5));
+  b.velocity = Vec3(0, 0, -20);
+  b.fracture_energy = 10.0;
+  b.size = 5e-3;
+  lane.add(b);
+  while (lane.broken_count() == 0 && lane.time() < 1e-3) lane.step(1.0);
+  EXPECT_EQ(lane.broken_count(), 1);
+  return {lane.fines(), lane.bodies()};
+}
+
+TEST(SettingsAtEntry, TheLaneCutsWithItsFragmenterSettings) {
+  const Broken base = break_one(SimSettings{});
+  ASSERT_EQ(base.fines.size(), 1u);
+  const fragmenter::FragmenterSettings d;
+  // The lumped fines mass is recorded as fines_classes entries: 8 by default, here 3; the cells
+  // are the same (the classes only split the record), so the real fine cells match too.
+  SimSettings three;
+  three.fragmenter.fines_classes = 3;
+  const Broken b3 = break_one(three);
+  ASSERT_EQ(b3.fines.size(), 1u);
+  EXPECT_EQ(base.fines[0].masses.size() - b3.fines[0].masses.size(), static_cast<size_t>(d.fines_classes - 3));
+  EXPECT_EQ(base.bodies.size(), b3.bodies.size());
+  // Another plan changes the fragments: another shape factor turns sizes into other volumes.
+  SimSettings other_plan;
+  other_plan.fragmenter.shape_factor = 0.3;
+  const Broken nc = break_one(other_plan);
+  bool differ = nc.bodies.size() != base.bodies.size();
+  for (size_t i = 0; !differ && i < nc.bodies.size(); ++i) differ = nc.bodies[i].mass != base.bodies[i].mass;
+  EXPECT_TRUE(differ);
+  // The fragmenter's own d_min and impact_refinement are not used: the same fragments.
+  SimSettings ignored;
+  ignored.fragmenter.d_min = 1e-3;
+  ignored.fragmenter.impact_refinement = 0.0;
+  const Broken ig = break_one(ignored);
+  ASSERT_EQ(ig.bodies.size(), base.bodies.size());
+  for (size_t i = 0; i < ig.bodies.size(); ++i) EXPECT_EQ(ig.bodies[i].mass, base.bodies[i].mass);
+}
+
 DropSpec tiny_drop() {
   scene::DropScene sc = scene::default_drop_scene();
   sc.spec.count = 2;
