@@ -162,8 +162,9 @@ TEST(Caps, ExactVolumesPlannedSizesAndAPartition) {
     for (size_t j = 0; j < c.pieces.size(); ++j) EXPECT_EQ(c.pieces[j].volume, d.pieces[j].volume);
   }
   // Planned sizes as the bisection on the angle (cap_angle_steps = 6, the size taken as monotone
-  // in the angle) gives them, measured on these 36 pieces: median 0.5 %, 3 in 4 within 2 %, the
-  // worst 11.6 % (a smaller piece whose size is not monotone in the angle). Bounds with a margin:
+  // in the angle) gives them, measured on these 36 pieces: median 0.6 %, 28 within 2 %, the
+  // worst 11.6 % (the 4th cut of seed 4; the cause, a size not monotone in the angle or a planned
+  // size out of the cuts' reach, is not analysed). Bounds with a margin:
   EXPECT_EQ(cuts, 6 * st.cap_pieces);  // at t10 = 3 % every parent takes all of its plane cuts
   std::sort(size_errors.begin(), size_errors.end());
   EXPECT_LT(size_errors[size_errors.size() / 2], 0.01);

@@ -109,10 +109,24 @@ def test_ctrl_c_stops_a_run_cleanly():
     (dict(settings=dict(solver_iterations=-3)), "settings"),
     (dict(material="granite"), "granite"),
     (dict(after=[1, "a"]), "after"),
+    (dict(fragmenter=dict(max_cells=1)), "fragmenter.max_cells"),
+    (dict(fragmenter=dict(d_min="1 mm")), "fragmenter.d_min"),
+    (dict(fragmenter=dict(wobble=1)), "fragmenter.wobble: unknown key"),
 ])
 def test_bad_scenes_raise_value_errors(scene, word):
     with pytest.raises(ValueError, match=word):
         bs.drop(scene)
+
+
+def test_a_fragmenter_table_reaches_the_fragmenter():
+    # The lumped fines of each broken particle are recorded as fines_classes equal masses: 8 by
+    # default, 3 here; the cells are the same, so the record has 5 entries fewer per breakage
+    # with lumped fines: 10 for this scene's two broken particles.
+    base = bs.drop(SMALL, threads=2)
+    three = bs.drop(dict(SMALL, fragmenter=dict(fines_classes=3)), threads=2)
+    assert base["totals"]["broken"] == three["totals"]["broken"] == 2
+    assert len(base["fines"]["mass"]) - len(three["fines"]["mass"]) == 2 * 5
+    assert three["fines"]["mass"].sum() == pytest.approx(base["fines"]["mass"].sum(), rel=1e-12)
 
 
 def test_bad_scene_file_message_is_the_clis(tmp_path):
