@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <filesystem>
 #include <iostream>
@@ -160,6 +161,7 @@ struct StudyOptions {
   std::string curves_out, cells_out;
   bool force = false;
   bool random_impact = false;
+  std::string settings_file;  // TOML file with a [fragmenter] table; empty: the defaults below
   fragmenter::FragmenterSettings settings = [] {
     fragmenter::FragmenterSettings s;
     s.learn_shape = false;  // measured: the learned table made the fine-grid error worse (README)
@@ -283,32 +285,41 @@ void add_fragment_study_command(CLI::App& app, int& exit_code) {
   c->add_flag("--random-impact", o->random_impact, "Impact at a surface point in a random direction per seed (as in a drop)");
   c->add_option("--cells", o->cells_out, "CSV file with every fragment's volume fraction, size and planned size");
   add_force_flag(c, o->force);
-  c->add_option("--learn-shape", o->settings.learn_shape, "Learn the shape factors of the parent shape (cached)")
-      ->capture_default_str();
-  c->add_option("--shape-factor", o->settings.shape_factor, "Cell volume / sieve size^3 of the plan")->capture_default_str();
-  c->add_option("--uniform-in-piece", o->settings.uniform_in_piece, "Plan: size uniform inside a piece of set length")
-      ->capture_default_str();
-  c->add_option("--cap-pieces", o->settings.cap_pieces, "Largest pieces cut off by planes")->capture_default_str();
-  c->add_option("--cap-min-size", o->settings.cap_min_size, "Plane cuts for planned sizes from this (L)")->capture_default_str();
-  c->add_option("--cap-angle-steps", o->settings.cap_angle_steps, "Bisection steps on a cut's direction")->capture_default_str();
-  c->add_option("--coarse-cells", o->settings.coarse_cells, "Fragments of the coarse level (0 = one level)")
-      ->capture_default_str();
-  c->add_option("--coarse-newton", o->settings.coarse_newton_iterations, "Newton iterations of the coarse level")
-      ->capture_default_str();
-  c->add_option("--coarse-size-rounds", o->settings.coarse_size_rounds, "Size-correction rounds of the coarse level")
-      ->capture_default_str();
-  c->add_option("--slab-size", o->settings.slab_size, "Largest planned fragment seeded as a slab from this size (L)")
-      ->capture_default_str();
-  c->add_option("--slab-depth", o->settings.slab_depth, "Slab seed depth along the shortest axis (0..1)")->capture_default_str();
-  c->add_option("--fine-newton", o->settings.fine_newton_iterations, "Newton iterations of the fine level")
-      ->capture_default_str();
-  c->add_option("--volume-tolerance", o->settings.volume_tolerance, "Relative cell-volume tolerance of the weight fit")
-      ->capture_default_str();
-  c->add_option("--own-cell-margin", o->settings.own_cell_margin, "Initial weights keep each seed in its own cell (0 = off)")
-      ->capture_default_str();
-  c->add_option("--step-face-limit", o->settings.step_face_limit, "Newton step bound: face shift / cell radius (0 = off)")
-      ->capture_default_str();
-  c->callback([o, &exit_code] { exit_code = run_study(*o); });
+  // The fit settings: options over a --settings file's [fragmenter] table over the defaults.
+  // `given` copies the value of each option that was on the command line onto the file's.
+  auto given = std::make_shared<std::vector<std::function<void(fragmenter::FragmenterSettings&)>>>();
+  auto fit = [&](const char* name, auto member, const char* doc) {
+    CLI::Option* opt = c->add_option(name, o->settings.*member, doc)->capture_default_str();
+    given->push_back([opt, member, o](fragmenter::FragmenterSettings& f) {
+      if (opt->count() > 0) f.*member = o->settings.*member;
+    });
+  };
+  using FS = fragmenter::FragmenterSettings;
+  c->add_option("--settings", o->settings_file,
+                "TOML file with a [fragmenter] table (docs/fragmenter.md); the options below override it, d_min is --d-min's");
+  fit("--learn-shape", &FS::learn_shape, "Learn the shape factors of the parent shape (cached)");
+  fit("--shape-factor", &FS::shape_factor, "Cell volume / sieve size^3 of the plan");
+  fit("--uniform-in-piece", &FS::uniform_in_piece, "Plan: size uniform inside a piece of set length");
+  fit("--cap-pieces", &FS::cap_pieces, "Largest pieces cut off by planes");
+  fit("--cap-min-size", &FS::cap_min_size, "Plane cuts for planned sizes from this (L)");
+  fit("--cap-angle-steps", &FS::cap_angle_steps, "Bisection steps on a cut's direction");
+  fit("--coarse-cells", &FS::coarse_cells, "Fragments of the coarse level (0 = one level)");
+  fit("--coarse-newton", &FS::coarse_newton_iterations, "Newton iterations of the coarse level");
+  fit("--coarse-size-rounds", &FS::coarse_size_rounds, "Size-correction rounds of the coarse level");
+  fit("--slab-size", &FS::slab_size, "Largest planned fragment seeded as a slab from this size (L)");
+  fit("--slab-depth", &FS::slab_depth, "Slab seed depth along the shortest axis (0..1)");
+  fit("--fine-newton", &FS::fine_newton_iterations, "Newton iterations of the fine level");
+  fit("--volume-tolerance", &FS::volume_tolerance, "Relative cell-volume tolerance of the weight fit");
+  fit("--own-cell-margin", &FS::own_cell_margin, "Initial weights keep each seed in its own cell (0 = off)");
+  fit("--step-face-limit", &FS::step_face_limit, "Newton step bound: face shift / cell radius (0 = off)");
+  c->callback([o, given, &exit_code] {
+    if (!o->settings_file.empty()) {
+      FS f = scene::load_fragmenter_settings(o->settings_file);
+      for (const auto& apply : *given) apply(f);
+      o->settings = f;
+    }
+    exit_code = run_study(*o);
+  });
 }
 
 }  // namespace breaksim::cli

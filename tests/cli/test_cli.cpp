@@ -197,6 +197,28 @@ TEST(CliFragment, StudyPrintsOneRowPerCase) {
   EXPECT_EQ(run("fragment-study --seeds 0").code, 2);
 }
 
+// A --settings file sets the fit settings; an option on the command line overrides it. The row's
+// columns up to the cost columns (timings) are compared.
+TEST(CliFragment, StudySettingsFileUnderTheOptions) {
+  const std::string settings =
+      std::filesystem::temp_directory_path() / ("breaksim_test_cli_study_" + std::to_string(::getpid()) + ".toml");
+  std::ofstream(settings) << "[fragmenter]\ncap_pieces = 0\n";
+  auto row = [](const std::string& args) {
+    const Result r = run("fragment-study --materials copper_ore --probabilities 0.5 --extreme-t10 '' --seeds 2 " + args);
+    EXPECT_EQ(r.code, 0) << args;
+    const auto l = lines(r.out);
+    if (l.size() != 2u) return std::string("no row");
+    size_t k = 0;
+    for (int commas = 0; commas < 16 && k != std::string::npos; ++commas) k = l[1].find(',', k + 1);
+    return l[1].substr(0, k);  // material .. mean_fragments
+  };
+  const std::string defaults = row(""), no_caps = row("--cap-pieces 0");
+  EXPECT_NE(defaults, no_caps);
+  EXPECT_EQ(row("--settings " + settings), no_caps);
+  EXPECT_EQ(row("--settings " + settings + " --cap-pieces 6"), defaults);
+  std::filesystem::remove(settings);
+}
+
 // breaksim render-demo (renderer)
 TEST(CliRenderDemo, WritesOneFrameAndRejectsBadInput) {
   const std::string dir = "/tmp/breaksim_test_cli_render_" + std::to_string(::getpid());
