@@ -224,7 +224,8 @@ struct Lane::Impl {
       return *bodies.back();
     }
     int cap = s.max_hull_vertices;
-    if (fragment && s.fragment_hull_vertices > 0) cap = cap > 0 ? std::min(cap, s.fragment_hull_vertices) : s.fragment_hull_vertices;
+    if (fragment && s.fragment_hull_vertices > 0)
+      cap = cap > 0 ? std::min(cap, s.fragment_hull_vertices) : s.fragment_hull_vertices;
     const ConvexPolyhedron hull = simplify_hull(b->cell, cap);
     b->shape = std::make_unique<btConvexHullShape>();
     for (const Vec3& v : hull.vertices) b->shape->addPoint(vec_bt(v * units::kLength), false);

@@ -83,7 +83,8 @@ std::vector<SettingField> make_fields() {
   integer("max_hull_vertices", &SimSettings::max_hull_vertices, 8, 100000, true, "must be 0 (no cap) or in [8, 100000]",
           "largest vertex count of a body's collision hull; 0 = no cap");
   integer("fragment_hull_vertices", &SimSettings::fragment_hull_vertices, 8, 100000, true,
-          "must be 0 (no further cap) or in [8, 100000]", "largest vertex count of a fragment's collision hull; 0 = max_hull_vertices");
+          "must be 0 (no further cap) or in [8, 100000]",
+          "largest vertex count of a fragment's collision hull; 0 = max_hull_vertices");
   real("rest_linear_speed", "rest_linear_speed_m_per_s", &SimSettings::rest_linear_speed, D::Velocity, "m/s", 0, false, inf,
        false, "must be >= 0", "sleeping: linear speed below this");
   // Read as a bare number: no angular-velocity unit suffixes.

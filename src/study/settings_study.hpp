@@ -48,7 +48,7 @@ void score_against_reference(Errors& e, const Errors& reference);
 /// follow-up"): a setting is within them when every normalised error is <= 1. Counts and
 /// energies are pooled over the materials; the distribution gap is the largest.
 namespace followup_tolerance {
-inline constexpr double kTolPsdPoints = 2.0;         ///< final progeny distribution (fragments + fines)
+inline constexpr double kTolPsdPoints = 2.0;  ///< final progeny distribution (fragments + fines)
 /// Number of secondary events, relative: above the noise floor, the reference's own distance
 /// to a reference with a 3 % smaller step cap (20.6 % measured on 2026-12-17, docs/simulation.md).
 inline constexpr double kTolSecondaryEvents = 0.25;

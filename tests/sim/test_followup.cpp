@@ -257,6 +257,7 @@ TEST(Followup, RefinedGapLetsNearlyTouchingPairsTakeLongerSteps) {
   for (bool refine : {false, true}) {
     SimSettings s;
     s.gravity = 0;
+    s.max_time_step = 2e-6;  // above the refined step
     s.refine_gaps = refine;
     Lane lane(copper(), s, 1, AnvilDefinition::none());
     lane.add(cube(e, Vec3(0, 0, 0), Vec3::Zero()));
@@ -266,7 +267,8 @@ TEST(Followup, RefinedGapLetsNearlyTouchingPairsTakeLongerSteps) {
     for (int k = 0; k < 200; ++k) {
       lane.step(1.0);
       const std::vector<BodyView> b = lane.bodies();
-      if (std::abs(b[1].position.x() - b[0].position.x()) < e) closest = std::min(closest, b[1].position.y() - b[0].position.y() - e);
+      if (std::abs(b[1].position.x() - b[0].position.x()) < e)
+        closest = std::min(closest, b[1].position.y() - b[0].position.y() - e);
     }
     EXPECT_GT(closest, -0.01 * e) << "refine " << refine;
     EXPECT_TRUE(lane.events().empty());
@@ -307,9 +309,9 @@ TEST(Followup, BodiesPastTheAnvilEdgeMovingTogetherAreQuiescent) {
     Vec3 va, vb;
     bool quiet;
   };
-  for (const Case& c : {Case{half + 2e-3, Vec3(10, 0, -1), Vec3(10, 0, -1), true},
-                        Case{half - 10e-3, Vec3(10, 0, -1), Vec3(10, 0, -1), false},
-                        Case{half + 2e-3, Vec3(10, 0, -1), Vec3(10, 5, -1), false}}) {
+  for (const Case& c :
+       {Case{half + 2e-3, Vec3(10, 0, -1), Vec3(10, 0, -1), true}, Case{half - 10e-3, Vec3(10, 0, -1), Vec3(10, 0, -1), false},
+        Case{half + 2e-3, Vec3(10, 0, -1), Vec3(10, 5, -1), false}}) {
     SimSettings s;
     Lane lane(copper(), s, 1, AnvilDefinition::box(half));
     lane.add(cube(e, Vec3(c.x, 0, 2e-3), c.va));

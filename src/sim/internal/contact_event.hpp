@@ -14,13 +14,13 @@ namespace breaksim::sim::detail {
 
 /// The contact points of one pair of bodies at one step, summed (world frame, SI).
 struct Touch {
-  int a = 0, b = -1;            ///< body ids, a < b; b = -1 is the anvil
-  Vec3 p = Vec3::Zero();        ///< sum of the points (unit: m)
-  Vec3 n = Vec3::Zero();        ///< sum of the unit normals, each pushing a away from b
-  Vec3 pj = Vec3::Zero();       ///< impulse-weighted sum of the points (unit: m x impulse)
-  Vec3 nj = Vec3::Zero();       ///< impulse-weighted sum of the normals (unit: impulse)
-  double j = 0.0;               ///< total normal impulse (any unit, the same for every point)
-  int count = 0;                ///< number of points (unit: count)
+  int a = 0, b = -1;       ///< body ids, a < b; b = -1 is the anvil
+  Vec3 p = Vec3::Zero();   ///< sum of the points (unit: m)
+  Vec3 n = Vec3::Zero();   ///< sum of the unit normals, each pushing a away from b
+  Vec3 pj = Vec3::Zero();  ///< impulse-weighted sum of the points (unit: m x impulse)
+  Vec3 nj = Vec3::Zero();  ///< impulse-weighted sum of the normals (unit: impulse)
+  double j = 0.0;          ///< total normal impulse (any unit, the same for every point)
+  int count = 0;           ///< number of points (unit: count)
 
   /// Adds one point `point` (m) with unit normal `normal` and normal impulse `impulse` (>= 0).
   void add(const Vec3& point, const Vec3& normal, double impulse);
@@ -83,8 +83,8 @@ bool below_threshold(const Loading& l, double min_specific_energy);
 
 /// What the damage decision depends on beyond the material (SimSettings' fields of that name).
 struct DamageRule {
-  double min_specific_energy = 1.0;  ///< shares below this change nothing (unit: J/kg)
-  bool rebreak = true;               ///< fragments (generation > 0) may break
+  double min_specific_energy = 1.0;                             ///< shares below this change nothing (unit: J/kg)
+  bool rebreak = true;                                          ///< fragments (generation > 0) may break
   model::E50bReading e50b_reading = model::E50bReading::Exact;  ///< for t10 (eq. 7)
 };
 /// The rule of a lane's settings.
@@ -103,11 +103,11 @@ double damage(double E0, double En);
 
 /// The outcome of an event for one body.
 struct DamageDecision {
-  bool loaded = false;  ///< the share reached min_specific_energy: it is absorbed
+  bool loaded = false;                             ///< the share reached min_specific_energy: it is absorbed
   double damage_before = 0.0, damage_after = 0.0;  ///< 1 - E_n/E_0 (dimensionless); 1 after a breakage
-  bool broke = false;           ///< the body breaks and is replaced
-  double t10 = 0.0;             ///< model t10 of the breakage (mass %); 0 if it did not break
-  double fracture_energy = 0.0;  ///< E_n after the event (unit: J/kg); unchanged on breakage
+  bool broke = false;                              ///< the body breaks and is replaced
+  double t10 = 0.0;                                ///< model t10 of the breakage (mass %); 0 if it did not break
+  double fracture_energy = 0.0;                    ///< E_n after the event (unit: J/kg); unchanged on breakage
 };
 
 /// Decides the damage of a body in state `st` taking the specific energy `e` (J/kg) of an event:
