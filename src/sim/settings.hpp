@@ -60,10 +60,10 @@ inline constexpr std::array<EnumName<StepBound>, 2> kStepBoundNames{
 /// One settings struct for the Bullet world and the breakage layer.
 struct SimSettings {
   // --- time stepping
-  /// Largest time step (unit: s). 1 us since 2026-12-17: with 2 us the follow-up study counted
-  /// 37-51 % more secondary events than its reference (resting and sliding fragments' contacts
-  /// made and broken again), with 1 us 3-5 % (docs/simulation.md).
-  double max_time_step = 1e-6;
+  /// Largest time step (unit: s). The follow-up study counts 37-51 % more secondary events than
+  /// its reference with 2 us and 3-5 % with 1 us, but at 1 us two closed-form impact tests
+  /// measure 40 % of the energy (docs/simulation.md): kept at 2 us until that is understood.
+  double max_time_step = 2e-6;
   /// Smallest time step; a step needing less ends the run with an error (unit: s).
   double min_time_step = 1e-9;
   /// The step adapts so that no body moves more than this fraction of its own size in one

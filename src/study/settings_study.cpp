@@ -194,7 +194,7 @@ std::vector<FollowConfig> default_followup_grid() {
        [](sim::SimSettings& s) { s.anvil_normal_approach = !s.anvil_normal_approach; });
   vary("refine_gaps=" + std::string(d.refine_gaps ? "false" : "true"),
        [](sim::SimSettings& s) { s.refine_gaps = !s.refine_gaps; });
-  vary("max_time_step=2us", [](sim::SimSettings& s) { s.max_time_step = 2e-6; });
+  vary("max_time_step=1us", [](sim::SimSettings& s) { s.max_time_step = 1e-6; });
   vary("max_time_step=5us", [](sim::SimSettings& s) { s.max_time_step = 5e-6; });
   vary("fragment_hull_vertices=16", [](sim::SimSettings& s) { s.fragment_hull_vertices = 16; });
   vary("fragment_hull_vertices=48", [](sim::SimSettings& s) { s.fragment_hull_vertices = 48; });

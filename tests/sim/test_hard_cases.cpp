@@ -222,13 +222,12 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // cuts, power levels) changes every cell (fragmenter alone: 0xf5788b8b79d5fb9c; step rule
   // alone: 0xf4839d975bc9f4db). 2026-12-17: anvil_normal_approach and refine_gaps on by default
   // and fragment_hull_vertices = 24 (both options take longer steps after the breakage, the cap
-  // changes the fragments' contacts), max_time_step 1 us instead of 2 us; the previous defaults
-  // keep their hash, below.
-  EXPECT_EQ(a.state_hash, 0xdc6ca6b0ae521df3ULL) << std::hex << a.state_hash;
+  // changes the fragments' contacts); the previous defaults keep their hash, below.
+  EXPECT_EQ(a.state_hash, 0xa8a7aca66e9b79f9ULL) << std::hex << a.state_hash;
 }
 
 TEST(Determinism, PreviousStepBoundsKeepTheirPinnedHashes) {
-  // With both options off (the fragments' hulls capped at 48 and the step at 2 us as before) the previous
+  // With both options off (and the fragments' hulls capped at 48 as before) the previous
   // default's hash comes out, with only the anvil option the
   // option's pinned hash: the refined gaps and the quiescence test past the anvil's edge change
   // nothing else. The same on 1 and 2 threads.
@@ -236,7 +235,6 @@ TEST(Determinism, PreviousStepBoundsKeepTheirPinnedHashes) {
   spec.settings.refine_gaps = false;
   spec.settings.anvil_normal_approach = false;
   spec.settings.fragment_hull_vertices = 0;
-  spec.settings.max_time_step = 2e-6;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   EXPECT_EQ(a.state_hash, 0xd69f252a6ebcaf53ULL) << std::hex << a.state_hash;
