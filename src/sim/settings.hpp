@@ -62,7 +62,8 @@ struct SimSettings {
   // --- time stepping
   /// Largest time step (unit: s). The follow-up study counts 37-51 % more secondary events than
   /// its reference with 2 us and 3-5 % with 1 us, but at 1 us two closed-form impact tests
-  /// measure 40 % of the energy (docs/simulation.md): kept at 2 us until that is understood.
+  /// land their first contact at about zero penetration, where a face-on event's energy is
+  /// measured too low (docs/simulation.md, third pass): kept at 2 us until that is fixed.
   double max_time_step = 2e-6;
   /// Smallest time step; a step needing less ends the run with an error (unit: s).
   double min_time_step = 1e-9;
