@@ -319,8 +319,16 @@ PYBIND11_MODULE(_breaksim, m) {
   m.def(
       "fragment",
       [](const std::string& material, double size, std::optional<double> energy, std::optional<double> t10,
-         const std::string& mesh, double d_min, std::optional<std::vector<double>> impact, std::uint64_t seed) {
+         const std::string& mesh, double d_min, std::optional<std::vector<double>> impact, std::uint64_t seed,
+         std::optional<py::dict> settings) {
         scene::FragmentJob job;
+        if (settings) {
+          py::dict wrapped;
+          wrapped["fragmenter"] = *settings;
+          std::ostringstream text;
+          text << to_toml_table(wrapped, "");
+          job.settings = scene::parse_fragmenter_settings(text.str(), "settings");
+        }
         job.material = material;
         job.size = size;
         job.energy = energy;
@@ -347,7 +355,7 @@ PYBIND11_MODULE(_breaksim, m) {
         return fragment_dict(out.p, out.r, out.c);
       },
       py::arg("material"), py::arg("size"), py::arg("energy"), py::arg("t10"), py::arg("mesh"), py::arg("d_min"),
-      py::arg("impact"), py::arg("seed"));
+      py::arg("impact"), py::arg("seed"), py::arg("settings"));
 
   // --- simulations -------------------------------------------------------------------------
   m.def(

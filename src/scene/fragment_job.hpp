@@ -44,5 +44,7 @@ PreparedFragment prepare_fragment(const FragmentJob& job);
 /// others keep their defaults). Throws InputError naming the file and the key for a missing
 /// table, an unknown key or a value out of its range.
 fragmenter::FragmenterSettings load_fragmenter_settings(const std::string& path);
+/// The same from TOML text (`where` names it in messages): the Python API's `settings` dict.
+fragmenter::FragmenterSettings parse_fragmenter_settings(const std::string& toml_text, const std::string& where);
 
 }  // namespace breaksim::scene

@@ -1,6 +1,8 @@
 // [fragmenter] tables (internal/fragmenter_settings.hpp) and the `fragment` command's settings file.
 #include "scene/internal/fragmenter_settings.hpp"
 
+#include <sstream>
+
 #include "core/error.hpp"
 #include "scene/fragment_job.hpp"
 
@@ -31,8 +33,8 @@ void read_fragmenter_settings(TomlReader& r, fragmenter::FragmenterSettings& s,
   r.reject_unknown();
 }
 
-fragmenter::FragmenterSettings load_fragmenter_settings(const std::string& path) {
-  const toml::table t = parse_toml_file(path);
+namespace {
+fragmenter::FragmenterSettings settings_of(const toml::table& t, const std::string& path) {
   TomlReader top(t, path);
   fragmenter::FragmenterSettings s;
   auto fr = top.table_opt("fragmenter");
@@ -41,6 +43,22 @@ fragmenter::FragmenterSettings load_fragmenter_settings(const std::string& path)
   read_fragmenter_settings(*fr, s, {{"d_min", "set by --d-min (the fragment command's minimum fragment size)"}});
   fragmenter::validate_settings(s, path, "fragmenter.");
   return s;
+}
+}  // namespace
+
+fragmenter::FragmenterSettings load_fragmenter_settings(const std::string& path) { return settings_of(parse_toml_file(path), path); }
+
+fragmenter::FragmenterSettings parse_fragmenter_settings(const std::string& toml_text, const std::string& where) {
+  if (toml_text.size() > kMaxTomlFileBytes) throw InputError(where + ": text too large");
+  toml::table t;
+  try {
+    t = toml::parse(toml_text, where);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream msg;
+    msg << where << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
+    throw InputError(msg.str());
+  }
+  return settings_of(t, where);
 }
 
 }  // namespace breaksim::scene

@@ -62,3 +62,29 @@ def test_bad_energy_message_is_the_clis(tmp_path):
     c = run_cli("fragment", "--energy", "1e9", "--out", str(tmp_path / "x"))
     assert c.returncode == 2
     assert str(e.value) in c.stderr
+
+
+def test_settings_reach_the_fragmenter_as_the_clis_settings_file(tmp_path):
+    # fines_classes sets how many equal-mass entries the lumped fines are recorded as: the dict
+    # changes the fines record, and gives the CLI's fragments with the same [fragmenter] file.
+    plain = bs.fragment(energy=445.3, seed=2)
+    r = bs.fragment(energy=445.3, seed=2, settings={"fines_classes": 3})
+    assert len(r["fines"]["masses"]) != len(plain["fines"]["masses"])
+    assert r["masses"].sum() + r["fines"]["mass"] == pytest.approx(r["parent_mass"], rel=1e-12)
+    f = tmp_path / "fs.toml"
+    f.write_text("[fragmenter]\nfines_classes = 3\n")
+    out = tmp_path / "frag"
+    c = run_cli("fragment", "--energy", "445.3", "--seed", "2", "--settings", str(f), "--out", str(out))
+    assert c.returncode == 0, c.stderr
+    rows = list(csv.DictReader(open(out / "fragments.csv")))
+    assert [float(x["mass_kg"]) for x in rows] == pytest.approx(list(r["masses"]), rel=1e-11)
+
+
+@pytest.mark.parametrize("settings, word", [
+    ({"no_such_key": 1}, "no_such_key"),
+    ({"max_cells": 1}, "max_cells"),
+    ({"d_min": 1e-3}, "d_min"),
+])
+def test_bad_settings_raise_value_error_naming_the_key(settings, word):
+    with pytest.raises(ValueError, match=word):
+        bs.fragment(energy=445.3, settings=settings)

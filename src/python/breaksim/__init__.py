@@ -165,8 +165,11 @@ def _material_arg(m) -> str:
 
 
 def fragment(material="copper_ore", size: float = 5.47e-3, energy: float | None = None, t10: float | None = None,
-             mesh: str = "ore", d_min: float = 0.25e-3, impact=None, seed: int = 1) -> dict:
+             mesh: str = "ore", d_min: float = 0.25e-3, impact=None, seed: int = 1, settings: dict | None = None) -> dict:
     """Cuts one parent into Voronoi fragments, as `breaksim fragment` does (same options, SI).
+
+    `settings`: the fragmenter's settings as the keys of a `[fragmenter]` table (`fragment
+    --settings FILE`; docs/fragmenter.md), e.g. {"fines_classes": 8}; d_min is the argument.
 
     Give exactly one of `energy` (J/kg; t10 by eq. 6) and `t10` (mass %). Returns a dict:
     volumes, masses, sieve_sizes, planned_sizes (n,), centroids (n, 3), inertias (n, 3, 3) about
@@ -178,7 +181,8 @@ def fragment(material="copper_ore", size: float = 5.47e-3, energy: float | None 
     if int(seed) < 0 or int(seed) > 2**63 - 1:
         raise InputError("--seed: must be in [0, 2^63-1]")
     return _core.fragment(_material_arg(material), float(size), None if energy is None else float(energy),
-                          None if t10 is None else float(t10), str(mesh), float(d_min), impact, int(seed))
+                          None if t10 is None else float(t10), str(mesh), float(d_min), impact, int(seed),
+                          None if settings is None else dict(settings))
 
 
 def _merge(base: dict, over: dict) -> dict:
