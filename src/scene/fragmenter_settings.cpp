@@ -46,7 +46,9 @@ fragmenter::FragmenterSettings settings_of(const toml::table& t, const std::stri
 }
 }  // namespace
 
-fragmenter::FragmenterSettings load_fragmenter_settings(const std::string& path) { return settings_of(parse_toml_file(path), path); }
+fragmenter::FragmenterSettings load_fragmenter_settings(const std::string& path) {
+  return settings_of(parse_toml_file(path), path);
+}
 
 fragmenter::FragmenterSettings parse_fragmenter_settings(const std::string& toml_text, const std::string& where) {
   if (toml_text.size() > kMaxTomlFileBytes) throw InputError(where + ": text too large");
