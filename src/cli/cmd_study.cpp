@@ -163,7 +163,9 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
       << rt.secondary_events << ",0," << rt.secondary_energy << ",0," << rt.rebreaks << ",0," << rt.kinetic_end << ",0,"
       << rt.created << "," << rt.created / rt.impact << "," << rt.mass_error << ",0\n";
   std::vector<double> cost, err;
-  for (const FollowConfig& c : grid) {
+  for (size_t i = 0; i < grid.size(); ++i) {
+    const FollowConfig& c = grid[i];
+    const bool noise_floor = i >= n_settings;
     std::cerr << "study --followup: " << c.name << "\n";
     const std::vector<FollowStats> st = followup(mats, c.settings, after);
     const FollowErrors e = study::compare(st, ref);
@@ -191,8 +193,8 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
                             {"mass_error_relative", t.mass_error},
                             {"normalised_error", e.normalised},
                             {"within_tolerances", e.normalised <= 1.0},
-                            {"noise_floor", j["configs"].size() >= n_settings}});
-    if (cost.size() < n_settings) {
+                            {"noise_floor", noise_floor}});
+    if (!noise_floor) {
       cost.push_back(t.cpu);
       err.push_back(std::max(e.normalised, 1e-3));
     }

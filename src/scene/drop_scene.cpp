@@ -251,16 +251,7 @@ DropScene load_drop_scene(const std::string& path) {
 }
 
 DropScene parse_drop_scene(const std::string& toml_text, const std::string& where, const std::string& base_dir) {
-  if (toml_text.size() > kMaxTomlFileBytes) throw InputError(where + ": text too large");
-  toml::table t;
-  try {
-    t = toml::parse(toml_text, where);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream msg;
-    msg << where << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
-    throw InputError(msg.str());
-  }
-  return read_drop_scene(t, where, base_dir);
+  return read_drop_scene(parse_toml_text(toml_text, where), where, base_dir);
 }
 
 }  // namespace breaksim::scene

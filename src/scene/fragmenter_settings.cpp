@@ -1,8 +1,6 @@
 // [fragmenter] tables (internal/fragmenter_settings.hpp) and the `fragment` command's settings file.
 #include "scene/internal/fragmenter_settings.hpp"
 
-#include <sstream>
-
 #include "core/error.hpp"
 #include "scene/fragment_job.hpp"
 
@@ -51,16 +49,7 @@ fragmenter::FragmenterSettings load_fragmenter_settings(const std::string& path)
 }
 
 fragmenter::FragmenterSettings parse_fragmenter_settings(const std::string& toml_text, const std::string& where) {
-  if (toml_text.size() > kMaxTomlFileBytes) throw InputError(where + ": text too large");
-  toml::table t;
-  try {
-    t = toml::parse(toml_text, where);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream msg;
-    msg << where << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
-    throw InputError(msg.str());
-  }
-  return settings_of(t, where);
+  return settings_of(parse_toml_text(toml_text, where), where);
 }
 
 }  // namespace breaksim::scene

@@ -114,12 +114,16 @@ void TomlReader::reject_unknown() const {
 
 toml::table parse_toml_file(const std::string& path) {
   // Bounded read: a folder, a device such as /dev/zero or a huge file is refused up front.
-  const std::string text = read_file_bounded(path, kMaxTomlFileBytes);
+  return parse_toml_text(read_file_bounded(path, kMaxTomlFileBytes), path);
+}
+
+toml::table parse_toml_text(const std::string& text, const std::string& where) {
+  if (text.size() > kMaxTomlFileBytes) throw InputError(where + ": text too large");
   try {
-    return toml::parse(text, path);
+    return toml::parse(text, where);
   } catch (const toml::parse_error& e) {
     std::ostringstream msg;
-    msg << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
+    msg << where << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
     throw InputError(msg.str());
   }
 }

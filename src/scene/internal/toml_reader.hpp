@@ -50,5 +50,8 @@ inline constexpr std::size_t kMaxTomlFileBytes = 1 << 20;
 /// Reads (at most kMaxTomlFileBytes of a regular file) and parses a TOML file; throws
 /// InputError with the file name, line and column on a syntax error.
 toml::table parse_toml_file(const std::string& path);
+/// Parses TOML text of at most kMaxTomlFileBytes; `where` names it in messages (file-like:
+/// "where:line:column: ..."). Throws InputError.
+toml::table parse_toml_text(const std::string& text, const std::string& where);
 
 }  // namespace breaksim::scene
