@@ -135,8 +135,8 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
 
   std::ostringstream csv;
   csv << std::setprecision(6)
-      << "config,wall_seconds,cpu_seconds,broken_first_impact,steps,psd_gap_points,secondary_events,secondary_events_error,secondary_energy_J,"
-         "secondary_energy_error,rebreaks,rebreaks_error,kinetic_energy_end_J,kinetic_energy_error,"
+      << "config,wall_seconds,cpu_seconds,broken_first_impact,steps,psd_gap_points,secondary_events,secondary_events_error,"
+         "secondary_events_noise,secondary_energy_J,secondary_energy_error,secondary_energy_noise,rebreaks,rebreaks_error,kinetic_energy_end_J,kinetic_energy_error,"
          "energy_created_J,energy_created_relative,mass_error_relative,normalised_error\n";
   nlohmann::ordered_json j;
   j["mode"] = "followup";
@@ -160,7 +160,7 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
                     {"energy_created_J", rt.created},
                     {"mass_error_relative", rt.mass_error}};
   csv << "\"reference (step bound / 10)\"," << rt.wall << "," << rt.cpu << "," << rt.broken_first << "," << rt.steps << ",0,"
-      << rt.secondary_events << ",0," << rt.secondary_energy << ",0," << rt.rebreaks << ",0," << rt.kinetic_end << ",0,"
+      << rt.secondary_events << ",0,0," << rt.secondary_energy << ",0,0," << rt.rebreaks << ",0," << rt.kinetic_end << ",0,"
       << rt.created << "," << rt.created / rt.impact << "," << rt.mass_error << ",0\n";
   std::vector<double> cost, err;
   for (size_t i = 0; i < grid.size(); ++i) {
@@ -171,9 +171,9 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
     const FollowErrors e = study::compare(st, ref);
     const FollowStats t = study::totals(st);
     csv << '"' << c.name << "\"," << t.wall << "," << t.cpu << "," << t.broken_first << "," << t.steps << "," << e.psd << ","
-        << t.secondary_events << "," << e.events << "," << t.secondary_energy << "," << e.energy << "," << t.rebreaks << ","
-        << e.rebreaks << "," << t.kinetic_end << "," << e.kinetic << "," << t.created << "," << e.created << "," << t.mass_error
-        << "," << e.normalised << "\n";
+        << t.secondary_events << "," << e.events << "," << e.events_noise << "," << t.secondary_energy << "," << e.energy << ","
+        << e.energy_noise << "," << t.rebreaks << "," << e.rebreaks << "," << t.kinetic_end << "," << e.kinetic << ","
+        << t.created << "," << e.created << "," << t.mass_error << "," << e.normalised << "\n";
     j["configs"].push_back({{"config", c.name},
                             {"wall_seconds", t.wall},
                             {"cpu_seconds", t.cpu},
@@ -182,8 +182,10 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
                             {"psd_gap_points", e.psd},
                             {"secondary_events", t.secondary_events},
                             {"secondary_events_error", e.events},
+                            {"secondary_events_noise", e.events_noise},
                             {"secondary_energy_J", t.secondary_energy},
                             {"secondary_energy_error", e.energy},
+                            {"secondary_energy_noise", e.energy_noise},
                             {"rebreaks", t.rebreaks},
                             {"rebreaks_error", e.rebreaks},
                             {"kinetic_energy_end_J", t.kinetic_end},

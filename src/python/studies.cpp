@@ -120,7 +120,7 @@ py::dict errors_dict(const std::vector<std::string>& names, const std::vector<st
 
 py::dict follow_dict(const std::vector<std::string>& names, const std::vector<study::FollowStats>& st,
                      const std::vector<study::FollowErrors>& er) {
-  std::vector<double> wall, cpu, sec_e, kin, created, mass, epsd, eev, een, ereb, ekin, ecr, norm;
+  std::vector<double> wall, cpu, sec_e, kin, created, mass, epsd, eev, een, ereb, ekin, ecr, norm, nev, nen;
   std::vector<int> broken, sec, reb;
   std::vector<std::uint64_t> steps;
   for (size_t i = 0; i < st.size(); ++i) {
@@ -139,6 +139,8 @@ py::dict follow_dict(const std::vector<std::string>& names, const std::vector<st
     epsd.push_back(e.psd);
     eev.push_back(e.events);
     een.push_back(e.energy);
+    nev.push_back(e.events_noise);
+    nen.push_back(e.energy_noise);
     ereb.push_back(e.rebreaks);
     ekin.push_back(e.kinetic);
     ecr.push_back(e.created);
@@ -159,6 +161,8 @@ py::dict follow_dict(const std::vector<std::string>& names, const std::vector<st
   d["psd_error_points"] = array_of(epsd);
   d["secondary_events_error"] = array_of(eev);
   d["secondary_energy_error"] = array_of(een);
+  d["secondary_events_noise"] = array_of(nev);
+  d["secondary_energy_noise"] = array_of(nen);
   d["rebreaks_error"] = array_of(ereb);
   d["kinetic_error"] = array_of(ekin);
   d["energy_created_ratio"] = array_of(ecr);

@@ -1,6 +1,10 @@
 #include "sim/internal/contact_event.hpp"
 
 #include <algorithm>
+#include <boost/geometry.hpp>
+#include <boost/geometry/geometries/multi_polygon.hpp>
+#include <boost/geometry/geometries/point_xy.hpp>
+#include <boost/geometry/geometries/polygon.hpp>
 #include <cmath>
 
 #include "model/tavares.hpp"
@@ -19,6 +23,79 @@ void Touch::add(const Vec3& point, const Vec3& normal, double impulse) {
 Vec3 Touch::point() const { return j > 0 ? Vec3(pj / j) : Vec3(p / count); }
 
 Vec3 Touch::normal() const { return j > 0 ? nj.normalized() : n.normalized(); }
+
+// Boost.Geometry's rescaling policy trips GCC's maybe-uninitialized analysis in its own headers.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+namespace {
+namespace bg = boost::geometry;
+using P2 = bg::model::d2::point_xy<double>;
+using Polygon2 = bg::model::polygon<P2>;
+
+// The near set of `v` toward -dir... : the vertices whose height along `dir` is within `reach`
+// of the highest, projected on (e1, e2).
+std::vector<P2> near_set(const std::vector<Vec3>& v, const Vec3& dir, double reach, const Vec3& e1, const Vec3& e2) {
+  double top = -INFINITY;
+  for (const Vec3& x : v) top = std::max(top, x.dot(dir));
+  std::vector<P2> out;
+  for (const Vec3& x : v) {
+    if (x.dot(dir) >= top - reach) out.emplace_back(x.dot(e1), x.dot(e2));
+  }
+  return out;
+}
+
+Polygon2 hull_of(const std::vector<P2>& pts) {
+  bg::model::multi_point<P2> mp(pts.begin(), pts.end());
+  Polygon2 h;
+  bg::convex_hull(mp, h);
+  return h;
+}
+}  // namespace
+
+Vec3 patch_centre(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const Vec3& n, double reach, const Vec3& fallback) {
+  if (a.empty() || b.empty() || !(reach >= 0)) return fallback;
+  const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  const std::vector<P2> na = near_set(a, -n, reach, e1, e2), nb = near_set(b, n, reach, e1, e2);
+  const Polygon2 ha = hull_of(na), hb = hull_of(nb);
+  double scale = 0;  // squared extent of the near sets, for what counts as no area
+  for (const auto* set : {&na, &nb}) {
+    for (const P2& q : *set) scale = std::max(scale, q.x() * q.x() + q.y() * q.y());
+  }
+  const double tiny = 1e-12 * std::max(scale, 1e-300);
+  auto lift = [&](double x, double y) -> Vec3 { return x * e1 + y * e2 + fallback.dot(n) * n; };
+  if (std::abs(bg::area(ha)) > tiny && std::abs(bg::area(hb)) > tiny) {
+    bg::model::multi_polygon<Polygon2> overlap;
+    bg::intersection(ha, hb, overlap);
+    if (std::abs(bg::area(overlap)) > tiny) {
+      P2 c(0.0, 0.0);
+      bg::centroid(overlap, c);
+      return lift(c.x(), c.y());
+    }
+  }
+  // A vertex or an edge on a face: the near vertices of one body on the other's polygon. The
+  // distance allows for rounding (the tolerance of `tiny`, as a length).
+  const double eps = 1e-6 * std::sqrt(std::max(scale, 1e-300));
+  auto on = [&](const std::vector<P2>& pts, const Polygon2& h, const std::vector<P2>& other) {
+    double x = 0, y = 0;
+    int k = 0;
+    for (const P2& q : pts) {
+      const bool inside = other.size() == 1 ? bg::distance(q, other.front()) <= eps : bg::distance(q, h) <= eps;
+      if (inside) {
+        x += q.x();
+        y += q.y();
+        ++k;
+      }
+    }
+    return std::make_pair(k, P2(k ? x / k : 0, k ? y / k : 0));
+  };
+  const auto [ka, ca] = on(na, hb, nb);
+  const auto [kb, cb] = on(nb, ha, na);
+  // The body with fewer near vertices is the vertex or edge lying on the other's face.
+  if (ka > 0 && (kb == 0 || na.size() <= nb.size())) return lift(ca.x(), ca.y());
+  if (kb > 0) return lift(cb.x(), cb.y());
+  return fallback;
+}
+#pragma GCC diagnostic pop
 
 double inverse_mass_along(const ContactSide& s, const Vec3& p, const Vec3& n) {
   const Vec3 r = p - s.centroid;

@@ -107,6 +107,8 @@ struct Lane::Impl {
     btQuaternion q_last{0, 0, 0, 1};
     // Velocities before the current step (sim units).
     btVector3 v_pre{0, 0, 0}, w_pre{0, 0, 0};
+    // Pose before the current step: where Bullet's collision detection found its contacts.
+    btTransform tf_pre = btTransform::getIdentity();
     // Broke at this step: replaced once the step's events are recorded, in no further event.
     bool breaking = false;
   };
@@ -141,6 +143,7 @@ struct Lane::Impl {
   std::vector<std::unique_ptr<Body>> bodies;  // in creation order (deterministic)
   int next_id = 0;
   double t = 0.0;
+  double last_dt = 0.0;  // the last step (s)
   std::uint64_t nsteps = 0;
   std::vector<ContactEvent> events;
   std::vector<FinesRecord> fines;
@@ -361,13 +364,42 @@ struct Lane::Impl {
     }
   }
 
-  // Body b as a contact event sees it (SI): pose after the step, velocities before it.
+  // The world vertices of a body's collision hull before the step, where the contacts were
+  // found (SI).
+  std::vector<Vec3> world_vertices(const Body& b) const {
+    const btTransform& tf = b.tf_pre;
+    const btVector3* pts = b.shape->getUnscaledPoints();
+    std::vector<Vec3> out;
+    out.reserve(static_cast<size_t>(b.shape->getNumPoints()));
+    for (int k = 0; k < b.shape->getNumPoints(); ++k) out.push_back(from_bt(tf * pts[k]) / units::kLength);
+    return out;
+  }
+  // The anvil's eight corners (SI).
+  std::vector<Vec3> anvil_vertices() const {
+    std::vector<Vec3> out;
+    if (!anvil) return out;
+    const btTransform& tf = anvil->getWorldTransform();
+    const btVector3 h = anvil_shape->getHalfExtentsWithMargin();
+    for (int k = 0; k < 8; ++k) {
+      const btVector3 c((k & 1) ? h.x() : -h.x(), (k & 2) ? h.y() : -h.y(), (k & 4) ? h.z() : -h.z());
+      out.push_back(from_bt(tf * c) / units::kLength);
+    }
+    return out;
+  }
+
+  // Body b as a contact event sees it (SI): velocities before the step; its pose before the
+  // step, where the contacts were found (EventPoint::Patch), or after it (the rule before).
   detail::ContactSide contact_side(const Body& b) const {
     detail::ContactSide cs;
     cs.mass = b.mass;
     cs.inertia_diag = b.inertia_diag;
-    cs.rotation = from_bt(b.rb->getWorldTransform().getBasis());
-    cs.centroid = centroid(b);
+    if (s.event_point == EventPoint::Patch) {
+      cs.rotation = from_bt(b.tf_pre.getBasis());
+      cs.centroid = from_bt(b.tf_pre.getOrigin()) / units::kLength;
+    } else {
+      cs.rotation = from_bt(b.rb->getWorldTransform().getBasis());
+      cs.centroid = centroid(b);
+    }
     cs.velocity = from_bt(b.v_pre) / units::kVelocity;
     cs.angular_velocity = from_bt(b.w_pre);
     return cs;
@@ -535,13 +567,22 @@ struct Lane::Impl {
       Body* B = tc.b >= 0 ? find(tc.b) : nullptr;
       if (!A || (tc.b >= 0 && !B)) continue;
       if (A->breaking || (B && B->breaking)) continue;  // a body of this pair already broke this step
-      const Vec3 p = tc.point();
       const Vec3 n = tc.normal();
       const detail::ContactSide side_a = contact_side(*A);
       std::optional<detail::ContactSide> side_b;
       if (B) side_b = contact_side(*B);
-      const std::optional<detail::Loading> l = detail::measure_loading(
-          side_a, side_b ? &*side_b : nullptr, p, n, s.contact_energy, detail::share_of_a(mat, s, B == nullptr));
+      const double share = detail::share_of_a(mat, s, B == nullptr);
+      Vec3 p = tc.point();
+      std::optional<detail::Loading> l =
+          detail::measure_loading(side_a, side_b ? &*side_b : nullptr, p, n, s.contact_energy, share);
+      if (s.event_point == EventPoint::Patch) {
+        // The patch the approach reaches within the step (at the impulse point's approach
+        // speed, or the centroids' when that point separates).
+        Vec3 vrel = side_a.velocity - (side_b ? side_b->velocity : Vec3::Zero());
+        const double vn = l ? l->approach_speed : std::max(0.0, -vrel.dot(n));
+        p = detail::patch_centre(world_vertices(*A), B ? world_vertices(*B) : anvil_vertices(), n, vn * last_dt, p);
+        l = detail::measure_loading(side_a, side_b ? &*side_b : nullptr, p, n, s.contact_energy, share);
+      }
       if (!l) continue;
       ContactEvent ev;
       ev.time = t;
@@ -913,6 +954,7 @@ struct Lane::Impl {
       if (b->ballistic) continue;
       b->v_pre = b->rb->getLinearVelocity();
       b->w_pre = b->rb->getAngularVelocity();
+      b->tf_pre = b->rb->getWorldTransform();
     }
     const auto t0 = Clock::now();
     world.stepSimulation(dt, 0);  // one internal step of exactly dt
@@ -926,6 +968,7 @@ struct Lane::Impl {
       b->q_last = q;
     }
     t += dt;
+    last_dt = dt;  // the simulation keeps seconds
     ++nsteps;
     const auto t1 = Clock::now();
     const double frag_before = timing.fragmenter;

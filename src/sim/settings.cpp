@@ -95,6 +95,8 @@ std::vector<SettingField> make_fields() {
   real("min_specific_energy", "min_specific_energy_J_per_kg", &SimSettings::min_specific_energy, D::SpecificEnergy, "J/kg", 0,
        false, inf, false, "must be >= 0", "contact events below this are ignored");
   choice("contact_energy", choice_of<&SimSettings::contact_energy, kContactEnergyNames>(), "energy measure of a contact event");
+  choice("event_point", choice_of<&SimSettings::event_point, kEventPointNames>(),
+         "point of a new loading: centre of the contact patch of the hulls, or impulse-weighted");
   real("d_min", "d_min_m", &SimSettings::d_min, D::Length, "m", 0, true, inf, false, "must be positive",
        "smallest fragment kept as a body; smaller progeny goes to the fines");
   f.back().in_settings_table = false;  // a scene key, beside the size it must stay below

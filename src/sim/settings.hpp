@@ -36,6 +36,22 @@ enum class ContactEnergy {
   CentroidApproach,
 };
 
+/// Where a new loading is applied (its point, for m_eff and the breakage).
+enum class EventPoint {
+  /// The centre of the contact patch from the two collision hulls: the vertices of each body
+  /// that the approach reaches within the step (within v_n dt of its extreme along the
+  /// normal), projected on the contact plane; the centroid of the overlap of their two
+  /// polygons, or the mean of the vertices of one lying on the other's (a vertex or an edge
+  /// on a face), else the impulse-weighted point. A face-on contact is centred whatever depth
+  /// its first step lands at and whichever points Bullet's manifold holds then. Default.
+  Patch,
+  /// The impulse-weighted centre of the points the solver used in the first step (the rule
+  /// before 2026-12-17): a face-on contact whose first step lands at a few tenths of a
+  /// micrometre of penetration or less gets its impulse on part of the patch only and is
+  /// measured off-centre, too low (docs/simulation.md, "Fourth pass").
+  Impulse,
+};
+
 /// How the adaptive time step is bounded.
 enum class StepBound {
   /// Conservative advancement (default): for every pair that can meet within the step (two
@@ -54,17 +70,19 @@ inline constexpr std::array<EnumName<SpawnVelocity>, 2> kSpawnVelocityNames{
     {{SpawnVelocity::PostLoading, "post_loading"}, {SpawnVelocity::PreImpact, "pre_impact"}}};
 inline constexpr std::array<EnumName<ContactEnergy>, 2> kContactEnergyNames{
     {{ContactEnergy::EffectiveMass, "effective_mass"}, {ContactEnergy::CentroidApproach, "centroid"}}};
+inline constexpr std::array<EnumName<EventPoint>, 2> kEventPointNames{
+    {{EventPoint::Patch, "patch"}, {EventPoint::Impulse, "impulse"}}};
 inline constexpr std::array<EnumName<StepBound>, 2> kStepBoundNames{
     {{StepBound::Approach, "approach"}, {StepBound::OwnSize, "own_size"}}};
 
 /// One settings struct for the Bullet world and the breakage layer.
 struct SimSettings {
   // --- time stepping
-  /// Largest time step (unit: s). The follow-up study counts 37-51 % more secondary events than
-  /// its reference with 2 us and 3-5 % with 1 us, but at 1 us two closed-form impact tests
-  /// land their first contact at about zero penetration, where a face-on event's energy is
-  /// measured too low (docs/simulation.md, third pass): kept at 2 us until that is fixed.
-  double max_time_step = 2e-6;
+  /// Largest time step (unit: s). 1 us since 2026-12-17: in the follow-up study (64 drops per
+  /// material) 2 us puts 9 % less energy into the secondary events than the reference and misses
+  /// a re-breakage, 1 us is within every tolerance (docs/simulation.md, "Fourth pass"). It
+  /// became possible once the event point no longer depended on the first step's depth.
+  double max_time_step = 1e-6;
   /// Smallest time step; a step needing less ends the run with an error (unit: s).
   double min_time_step = 1e-9;
   /// The step adapts so that no body moves more than this fraction of its own size in one
@@ -121,6 +139,8 @@ struct SimSettings {
   // --- breakage layer
   /// Energy measure of a contact event.
   ContactEnergy contact_energy = ContactEnergy::EffectiveMass;
+  /// Point and normal of a new loading.
+  EventPoint event_point = EventPoint::Patch;
   /// Contact events whose specific energy is below this are ignored (no damage, no log entry)
   /// (unit: J/kg). In mills this cut-off changes results: many weak events add damage.
   double min_specific_energy = 1.0;

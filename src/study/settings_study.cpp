@@ -92,13 +92,17 @@ std::vector<FollowStats> run_followup(const std::vector<model::Material>& mats, 
     }
     f.passing = passing_of(f.sieves, sizes, masses);
     for (const auto& lane : r.events) {
-      for (size_t k = 0; k < lane.size(); ++k) {
-        if (k > 0) {
-          ++f.secondary_events;
-          f.secondary_energy += lane[k].energy;
-          f.rebreaks += lane[k].broke_a + lane[k].broke_b;
-        }
+      int n = 0;
+      double en = 0;
+      for (size_t k = 1; k < lane.size(); ++k) {
+        ++n;
+        en += lane[k].energy;
+        f.rebreaks += lane[k].broke_a + lane[k].broke_b;
       }
+      f.secondary_events += n;
+      f.secondary_energy += en;
+      f.lane_events.push_back(n);
+      f.lane_energy.push_back(en);
     }
     f.impact = r.impact_energy;
     f.created = r.kinetic_energy_created;
@@ -114,6 +118,8 @@ FollowStats totals(const std::vector<FollowStats>& v) {
   for (const FollowStats& f : v) {
     t.secondary_events += f.secondary_events;
     t.secondary_energy += f.secondary_energy;
+    t.lane_events.insert(t.lane_events.end(), f.lane_events.begin(), f.lane_events.end());
+    t.lane_energy.insert(t.lane_energy.end(), f.lane_energy.begin(), f.lane_energy.end());
     t.rebreaks += f.rebreaks;
     t.kinetic_end += f.kinetic_end;
     t.created += f.created;
@@ -137,6 +143,15 @@ FollowErrors compare(const std::vector<FollowStats>& a, const std::vector<Follow
   const FollowStats t = totals(a), r = totals(ref);
   e.events = rel(t.secondary_events, r.secondary_events);
   e.energy = rel(t.secondary_energy, r.secondary_energy);
+  if (t.lane_events.size() == r.lane_events.size()) {
+    double de2 = 0, dj2 = 0;
+    for (size_t i = 0; i < t.lane_events.size(); ++i) {
+      de2 += std::pow(t.lane_events[i] - r.lane_events[i], 2);
+      dj2 += std::pow(t.lane_energy[i] - r.lane_energy[i], 2);
+    }
+    e.events_noise = std::sqrt(de2) / std::max(1.0 * r.secondary_events, 1e-300);
+    e.energy_noise = std::sqrt(dj2) / std::max(r.secondary_energy, 1e-300);
+  }
   e.rebreaks = std::abs(t.rebreaks - r.rebreaks) / std::max(4.0, 1.0 * r.rebreaks);
   e.kinetic = rel(t.kinetic_end, r.kinetic_end);
   e.created = t.created / t.impact;
@@ -194,8 +209,14 @@ std::vector<FollowConfig> default_followup_grid() {
        [](sim::SimSettings& s) { s.anvil_normal_approach = !s.anvil_normal_approach; });
   vary("refine_gaps=" + std::string(d.refine_gaps ? "false" : "true"),
        [](sim::SimSettings& s) { s.refine_gaps = !s.refine_gaps; });
-  vary("max_time_step=1us", [](sim::SimSettings& s) { s.max_time_step = 1e-6; });
+  vary("max_time_step=0.5us", [](sim::SimSettings& s) { s.max_time_step = 0.5e-6; });
+  vary("max_time_step=2us", [](sim::SimSettings& s) { s.max_time_step = 2e-6; });
   vary("max_time_step=5us", [](sim::SimSettings& s) { s.max_time_step = 5e-6; });
+  vary("event_point=impulse", [](sim::SimSettings& s) { s.event_point = sim::EventPoint::Impulse; });
+  vary("previous default (2 us, event_point=impulse)", [](sim::SimSettings& s) {
+    s.max_time_step = 2e-6;
+    s.event_point = sim::EventPoint::Impulse;
+  });
   vary("fragment_hull_vertices=16", [](sim::SimSettings& s) { s.fragment_hull_vertices = 16; });
   vary("fragment_hull_vertices=48", [](sim::SimSettings& s) { s.fragment_hull_vertices = 48; });
   vary("solver_iterations=50", [](sim::SimSettings& s) { s.solver_iterations = 50; });

@@ -63,6 +63,8 @@ struct FollowStats {
   std::vector<double> sieves, passing;              ///< final progeny, fragments + fines (unit: m, mass %)
   int secondary_events = 0;                         ///< events after each lane's first
   double secondary_energy = 0;                      ///< (unit: J)
+  std::vector<int> lane_events;                     ///< secondary events of each drop, in lane order
+  std::vector<double> lane_energy;                  ///< their energy per drop (unit: J)
   int rebreaks = 0;                                 ///< breakages after each lane's first event
   double kinetic_end = 0, impact = 0, created = 0;  ///< (unit: J)
   double mass_error = 0;                            ///< largest relative mass error
@@ -80,6 +82,12 @@ struct FollowConfig {
 struct FollowErrors {
   double psd = 0;  ///< largest gap of the final distribution over the materials (points)
   double events = 0, energy = 0, rebreaks = 0, kinetic = 0;
+  /// Sampling noise of `events` and `energy`: the standard error of the summed difference to
+  /// the reference, paired by drop (sqrt(sum over drops of (a_i - r_i)^2), over the reference's
+  /// total). The drops after a breakage are chaotic, so a difference of this order is noise; a
+  /// setting whose difference stays within it is indistinguishable from the reference at this
+  /// sample size.
+  double events_noise = 0, energy_noise = 0;
   double created = 0;     ///< energy created / impact energy
   double normalised = 0;  ///< max of each error over its tolerance
 };

@@ -47,6 +47,18 @@ def test_study_with_own_configs():
         bs.study(materials=["copper_ore"], particles=2, energy_count=2, configs={"bad": {"max_motion_fraction": -1}})
 
 
+def test_followup_study_reports_errors_with_their_noise():
+    # Two drops of limestone followed for 0.1 ms against the reference: every error comes with
+    # its noise (the paired spread over the drops), both >= 0, and mass stays exact.
+    r = bs.study(materials=["limestone"], particles=2, followup=True, after=1e-4,
+                 configs={"default": {}, "cap 5 us": {"max_time_step": 5e-6}})
+    t = r["configs"]
+    assert t["config"] == ["default", "cap 5 us"]
+    for k in ("secondary_events_error", "secondary_events_noise", "secondary_energy_error", "secondary_energy_noise"):
+        assert np.all(t[k] >= 0), k
+    assert np.all(t["mass_error_relative"] < 1e-12)
+
+
 def test_drop_psd_is_the_clis(tmp_path):
     r = bs.drop(dict(count=2, after="0.02 ms", seed=5, energy="900 J/kg"), threads=2)
     psd = r["psd"]

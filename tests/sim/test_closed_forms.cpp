@@ -127,6 +127,44 @@ TEST(ClosedForms, EqualParticlesHeadOnGetVSquaredOverEight) {
   EXPECT_NEAR(ev.specific_energy_b, v * v / 8, 1e-6 * v * v);
 }
 
+// The first step of a face-on contact may land at any penetration, down to zero: the solver
+// then pushes only the points already penetrating, but the event is the whole face's loading.
+// Start gaps around one and two steps of the approach (1 and 2 us at 10 m/s), with either cap.
+TEST(ClosedForms, FaceOnHeadOnEnergyDoesNotDependOnWhereTheFirstStepLands) {
+  const double v = 10.0;
+  for (double cap : {1e-6, 2e-6}) {
+    for (double gap : {9.95e-6, 9.99e-6, 1e-5, 1.001e-5, 1.98e-5, 2e-5, 3.3e-5}) {
+      SimSettings s;
+      s.gravity = 0;
+      s.max_time_step = cap;
+      Lane lane(copper(), s, 1, AnvilDefinition::none());
+      lane.add(cube_at(Vec3(0, 0, 0), Vec3(0, 0, 0)));
+      lane.add(cube_at(Vec3(0, 0, kA + gap), Vec3(0, 0, -v)));
+      while (lane.events().empty() && lane.time() < 1e-3) lane.step(1.0);
+      ASSERT_EQ(lane.events().size(), 1u) << "cap " << cap << " gap " << gap;
+      const ContactEvent& ev = lane.events().front();
+      EXPECT_NEAR(ev.specific_energy_a, v * v / 8, 1e-6 * v * v) << "cap " << cap << " gap " << gap;
+      EXPECT_NEAR(ev.specific_energy_b, v * v / 8, 1e-6 * v * v) << "cap " << cap << " gap " << gap;
+    }
+  }
+}
+
+// The rule before (the impulse-weighted point of the first step) is kept as an option; it
+// measures the same contact low when the first step lands at zero penetration.
+TEST(ClosedForms, ImpulseWeightedEventPointIsLowAtZeroPenetration) {
+  const double v = 10.0;
+  SimSettings s;
+  s.gravity = 0;
+  s.max_time_step = 1e-6;
+  s.event_point = EventPoint::Impulse;
+  Lane lane(copper(), s, 1, AnvilDefinition::none());
+  lane.add(cube_at(Vec3(0, 0, 0), Vec3(0, 0, 0)));
+  lane.add(cube_at(Vec3(0, 0, kA + 1e-5), Vec3(0, 0, -v)));
+  while (lane.events().empty() && lane.time() < 1e-3) lane.step(1.0);
+  ASSERT_EQ(lane.events().size(), 1u);
+  EXPECT_LT(lane.events().front().specific_energy_a, 0.9 * v * v / 8);
+}
+
 TEST(ClosedForms, RestingContactIsNotANewEventEveryStep) {
   SimSettings s;
   s.min_specific_energy = 0;  // record even the weakest loadings

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "model/material.hpp"
 #include "model/tavares.hpp"
@@ -52,6 +53,71 @@ TEST(ContactTouch, WithoutImpulseThePlainMean) {
   t.add(Vec3(2e-3, 0, 0), Vec3(0, 1, 1).normalized(), 0.0);
   EXPECT_NEAR((t.point() - Vec3(1e-3, 0, 0)).norm(), 0.0, 1e-18);
   EXPECT_NEAR((t.normal() - (Vec3(0, 0, 1) + Vec3(0, 1, 1).normalized()).normalized()).norm(), 0.0, 1e-15);
+}
+
+// The eight corners of a box of half extents h, rotated by R about its centre c (world, m).
+std::vector<Vec3> box_corners(const Vec3& h, const Vec3& c, const Mat3& R = Mat3::Identity()) {
+  std::vector<Vec3> v;
+  for (int k = 0; k < 8; ++k)
+    v.push_back(c + R * Vec3((k & 1) ? h.x() : -h.x(), (k & 2) ? h.y() : -h.y(), (k & 4) ? h.z() : -h.z()));
+  return v;
+}
+
+TEST(ContactPatch, SlightlyTiltedFaceOnAPlaneIsCentred) {
+  // A 5 mm cube tilted by 1e-3 rad (its bottom face 5 um higher at one edge) above a large
+  // plate: within a 10 um reach the whole face is the patch, whatever single point the
+  // solver pushed; the fallback (a corner) is not used.
+  const double a = 5e-3;
+  const Mat3 R = Eigen::AngleAxisd(1e-3, Vec3(0, 1, 0)).toRotationMatrix();
+  const auto cube_v = box_corners(Vec3::Constant(a / 2), Vec3(0.3e-3, -0.2e-3, a / 2), R);
+  const auto plate = box_corners(Vec3(0.1, 0.1, 0.01), Vec3(0, 0, -0.01));
+  const Vec3 corner = cube_v[0];
+  const Vec3 p = patch_centre(cube_v, plate, kUp, 10e-6, corner);
+  EXPECT_NEAR(p.x(), 0.3e-3 - (a / 2) * std::sin(1e-3), 1e-9);  // under the tilted face's centre
+  EXPECT_NEAR(p.y(), -0.2e-3, 1e-12);
+  EXPECT_DOUBLE_EQ(p.z(), corner.z());  // the normal component is the fallback's
+  // With a reach below the tilt only the lower edge (x > centre) is reached: its midpoint.
+  const Vec3 e = patch_centre(cube_v, plate, kUp, 1e-6, corner);
+  EXPECT_NEAR(e.x(), 0.3e-3 + (a / 2) * std::cos(1e-3) - (a / 2) * std::sin(1e-3), 1e-9);
+  EXPECT_NEAR(e.y(), -0.2e-3, 1e-12);
+}
+
+TEST(ContactPatch, CornerOnAFaceIsTheCorner) {
+  const double a = 5e-3;
+  const Mat3 R = (Eigen::AngleAxisd(0.6, Vec3(1, 0, 0)) * Eigen::AngleAxisd(0.5, Vec3(0, 1, 0))).toRotationMatrix();
+  const auto cube_v = box_corners(Vec3::Constant(a / 2), Vec3(0, 0, 0.01), R);
+  Vec3 low = cube_v[0];
+  for (const Vec3& v : cube_v)
+    if (v.z() < low.z()) low = v;
+  const auto plate = box_corners(Vec3(0.1, 0.1, 0.01), Vec3(0, 0, low.z() - 0.01));
+  const Vec3 p = patch_centre(cube_v, plate, kUp, 20e-6, Vec3(1, 1, low.z()));
+  EXPECT_NEAR((p - low).norm(), 0.0, 1e-12);
+}
+
+TEST(ContactPatch, OverlapOfTwoOffsetFacesIsItsCentroid) {
+  // Two equal cubes face to face, the upper one shifted by (2, 1) mm: the patch is the
+  // overlap, a 3 x 4 mm rectangle centred at (1, 0.5) mm. n pushes a (the upper) up.
+  const double a = 5e-3;
+  const auto lower = box_corners(Vec3::Constant(a / 2), Vec3(0, 0, -a / 2));
+  const auto upper = box_corners(Vec3::Constant(a / 2), Vec3(2e-3, 1e-3, a / 2));
+  const Vec3 p = patch_centre(upper, lower, kUp, 1e-6, Vec3(-2e-3, 0, 0));
+  EXPECT_NEAR(p.x(), 1e-3, 1e-9);  // Boost.Geometry's centroid: about 1e-8 relative
+  EXPECT_NEAR(p.y(), 0.5e-3, 1e-9);
+  EXPECT_NEAR(p.z(), 0.0, 1e-18);
+}
+
+TEST(ContactPatch, CrossedEdgesFallBackToTheSolversPoint) {
+  // An edge of the upper cube (rotated 45 degrees about x) across an edge of the lower one
+  // (rotated 45 degrees about y): no area, no vertex on the other's near set.
+  const double a = 5e-3;
+  const Mat3 Rx = Eigen::AngleAxisd(M_PI / 4, Vec3(1, 0, 0)).toRotationMatrix();
+  const Mat3 Ry = Eigen::AngleAxisd(M_PI / 4, Vec3(0, 1, 0)).toRotationMatrix();
+  const double r = a / std::sqrt(2.0);
+  const auto upper = box_corners(Vec3::Constant(a / 2), Vec3(0, 0, r), Rx);
+  const auto lower = box_corners(Vec3::Constant(a / 2), Vec3(0, 0, -r), Ry);
+  const Vec3 fallback(1e-6, -2e-6, 0);
+  const Vec3 p = patch_centre(upper, lower, kUp, 1e-6, fallback);
+  EXPECT_NEAR((p - fallback).norm(), 0.0, 1e-15);
 }
 
 TEST(ContactEnergy, HeadOnOnTheRigidAnvilIsHalfMVSquared) {

@@ -223,11 +223,23 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // alone: 0xf4839d975bc9f4db). 2026-12-17: anvil_normal_approach and refine_gaps on by default
   // and fragment_hull_vertices = 24 (both options take longer steps after the breakage, the cap
   // changes the fragments' contacts); the previous defaults keep their hash, below.
-  EXPECT_EQ(a.state_hash, 0xa8a7aca66e9b79f9ULL) << std::hex << a.state_hash;
+  // 2026-12-17 (fourth pass): the event point is the contact patch's centre and the step cap
+  // 1 us (the first impacts' energies change where the solver's first impulse was off-centre,
+  // every step after the approach changes); with the event point and cap of before the
+  // previous value 0xa8a7aca66e9b79f9 comes out (below).
+  EXPECT_EQ(a.state_hash, 0x6d092af2134c89a8ULL) << std::hex << a.state_hash;
+}
+
+TEST(Determinism, PreviousEventPointAndCapKeepTheirPinnedHash) {
+  DropSpec spec = small_scene(4);
+  spec.settings.event_point = EventPoint::Impulse;
+  spec.settings.max_time_step = 2e-6;
+  EXPECT_EQ(run_drop(spec, 2).state_hash, 0xa8a7aca66e9b79f9ULL);
 }
 
 TEST(Determinism, PreviousStepBoundsKeepTheirPinnedHashes) {
-  // With both options off (and the fragments' hulls capped at 48 as before) the previous
+  // With both options off (the fragments' hulls capped at 48 and the impulse-weighted event
+  // point as before) the previous
   // default's hash comes out, with only the anvil option the
   // option's pinned hash: the refined gaps and the quiescence test past the anvil's edge change
   // nothing else. The same on 1 and 2 threads.
@@ -235,6 +247,8 @@ TEST(Determinism, PreviousStepBoundsKeepTheirPinnedHashes) {
   spec.settings.refine_gaps = false;
   spec.settings.anvil_normal_approach = false;
   spec.settings.fragment_hull_vertices = 0;
+  spec.settings.event_point = EventPoint::Impulse;  // and the event point and step cap of then
+  spec.settings.max_time_step = 2e-6;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   EXPECT_EQ(a.state_hash, 0xd69f252a6ebcaf53ULL) << std::hex << a.state_hash;
@@ -251,6 +265,7 @@ TEST(Determinism, OwnSizeStepRuleReproducesThePreviousPinnedHash) {
   spec.settings.step_bound = StepBound::OwnSize;
   spec.settings.fragment_hull_vertices = 0;  // fragments' hulls capped at max_hull_vertices only, as then
   spec.settings.max_time_step = 2e-6;        // and the step cap of then
+  spec.settings.event_point = EventPoint::Impulse;
   EXPECT_EQ(run_drop(spec, 2).state_hash, 0xf5788b8b79d5fb9cULL);
 }
 

@@ -107,6 +107,27 @@ TEST(SettingsStudy, FollowupComparison) {
   EXPECT_NEAR(off.normalised, 3.0 / followup_tolerance::kTolPsdPoints, 1e-12);
 }
 
+TEST(SettingsStudy, FollowupNoiseIsThePairedSpreadOverTheDrops) {
+  // Reference drops with 10, 0, 30 secondary events; a setting with 14, 0, 26: the totals
+  // agree (40), the drops differ by 4, 0, -4: noise sqrt(32) / 40.
+  FollowStats r;
+  r.lane_events = {10, 0, 30};
+  r.lane_energy = {1.0, 0.0, 3.0};
+  r.secondary_events = 40;
+  r.secondary_energy = 4.0;
+  FollowStats a = r;
+  a.lane_events = {14, 0, 26};
+  a.lane_energy = {1.5, 0.0, 2.5};
+  const FollowErrors e = compare({a}, {r});
+  EXPECT_EQ(e.events, 0.0);
+  EXPECT_NEAR(e.events_noise, std::sqrt(32.0) / 40.0, 1e-12);
+  EXPECT_NEAR(e.energy_noise, std::sqrt(0.5) / 4.0, 1e-12);
+  // Pooled over materials, the drops of each are paired with the same drops of the reference.
+  const FollowErrors pooled = compare({a, r}, {r, r});
+  EXPECT_NEAR(pooled.events_noise, std::sqrt(32.0) / 80.0, 1e-12);
+  EXPECT_EQ(compare({r}, {r}).events_noise, 0.0);
+}
+
 TEST(SettingsStudy, EvaluateIsIndependentOfThreadsAndConservesMass) {
   const std::vector<model::Material> mats{scene::load_material("copper_ore")};
   Config two{"default", sim::SimSettings{}, 2}, one{"threads=1", sim::SimSettings{}, 1};

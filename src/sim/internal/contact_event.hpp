@@ -5,6 +5,7 @@
 /// damage with `decide_damage`, and then replaces the bodies that broke (docs/simulation.md,
 /// "Contact events and their energy").
 #include <optional>
+#include <vector>
 
 #include "core/geometry.hpp"
 #include "model/material.hpp"
@@ -31,6 +32,16 @@ struct Touch {
   /// The unit normal of the pair (pushes a away from b), weighted like `point`.
   Vec3 normal() const;
 };
+
+/// The centre of the contact patch of a new loading (world frame, SI; EventPoint::Patch).
+/// `a` and `b` are the world vertices of the two collision hulls (m), `n` the unit normal
+/// pushing a away from b, `reach` (m, >= 0) how far along the normal the approach goes within
+/// the step. Each body's near set is its vertices within `reach` of its extreme point toward
+/// the other (a along -n, b along +n). Projected on the plane normal to n: the area centroid of
+/// the overlap of the two near polygons when it has an area, else the mean of the near vertices
+/// of one body that lie on the other's near polygon (a vertex or an edge on a face), else
+/// `fallback`. The component along n is `fallback`'s (it does not change r x n).
+Vec3 patch_centre(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const Vec3& n, double reach, const Vec3& fallback);
 
 /// One body of a contact pair as the event sees it (SI): its pose after the step (where the
 /// contact was found) and its velocities before the step (the approach that made the contact).
