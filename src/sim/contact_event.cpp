@@ -32,8 +32,8 @@ namespace bg = boost::geometry;
 using P2 = bg::model::d2::point_xy<double>;
 using Polygon2 = bg::model::polygon<P2>;
 
-// The near set of `v` toward -dir... : the vertices whose height along `dir` is within `reach`
-// of the highest, projected on (e1, e2).
+// The near set of `v` along `dir`: the vertices whose height along `dir` is within `reach` of
+// the highest, projected on (e1, e2).
 std::vector<P2> near_set(const std::vector<Vec3>& v, const Vec3& dir, double reach, const Vec3& e1, const Vec3& e2) {
   double top = -INFINITY;
   for (const Vec3& x : v) top = std::max(top, x.dot(dir));
@@ -50,10 +50,8 @@ Polygon2 hull_of(const std::vector<P2>& pts) {
   bg::convex_hull(mp, h);
   return h;
 }
-}  // namespace
 
-Vec3 patch_centre(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const Vec3& n, double reach, const Vec3& fallback) {
-  if (a.empty() || b.empty() || !(reach >= 0)) return fallback;
+Vec3 patch_centre_of(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const Vec3& n, double reach, const Vec3& fallback) {
   const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
   const std::vector<P2> na = near_set(a, -n, reach, e1, e2), nb = near_set(b, n, reach, e1, e2);
   const Polygon2 ha = hull_of(na), hb = hull_of(nb);
@@ -94,6 +92,17 @@ Vec3 patch_centre(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const 
   if (ka > 0 && (kb == 0 || na.size() <= nb.size())) return lift(ca.x(), ca.y());
   if (kb > 0) return lift(cb.x(), cb.y());
   return fallback;
+}
+}  // namespace
+
+Vec3 patch_centre(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const Vec3& n, double reach, const Vec3& fallback) {
+  if (a.empty() || b.empty() || !(reach >= 0) || !(std::abs(n.norm() - 1.0) < 1e-6) || !fallback.allFinite()) return fallback;
+  try {
+    const Vec3 p = patch_centre_of(a, b, n, reach, fallback);
+    return p.allFinite() ? p : fallback;
+  } catch (const std::exception&) {  // Boost.Geometry refuses input it cannot overlay: the solver's point
+    return fallback;
+  }
 }
 #pragma GCC diagnostic pop
 

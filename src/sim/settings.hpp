@@ -79,8 +79,8 @@ inline constexpr std::array<EnumName<StepBound>, 2> kStepBoundNames{
 struct SimSettings {
   // --- time stepping
   /// Largest time step (unit: s). 1 us since 2026-12-17: in the follow-up study (64 drops per
-  /// material) 2 us puts 9 % less energy into the secondary events than the reference and misses
-  /// a re-breakage, 1 us is within every tolerance (docs/simulation.md, "Fourth pass"). It
+  /// material) 2 us puts 8-9 % less energy into the secondary events than the reference and
+  /// misses a re-breakage, 1 us is within every tolerance (docs/simulation.md, "Fourth pass"). It
   /// became possible once the event point no longer depended on the first step's depth.
   double max_time_step = 1e-6;
   /// Smallest time step; a step needing less ends the run with an error (unit: s).

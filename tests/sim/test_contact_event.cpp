@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "model/material.hpp"
@@ -118,6 +119,53 @@ TEST(ContactPatch, CrossedEdgesFallBackToTheSolversPoint) {
   const Vec3 fallback(1e-6, -2e-6, 0);
   const Vec3 p = patch_centre(upper, lower, kUp, 1e-6, fallback);
   EXPECT_NEAR((p - fallback).norm(), 0.0, 1e-15);
+}
+
+TEST(ContactPatch, RandomAndDegenerateInputsGiveAPointOverBodyAOrTheFallback) {
+  // Random point clouds (some flattened to a plane, some with repeated points, some tiny),
+  // random normals and reaches: the result is finite, keeps the fallback's component along n,
+  // and lies over body a's projection (a centroid of the overlap, or vertices of one body lying
+  // on the other's near polygon), or is the fallback itself. Bad input gives the fallback.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 2000; ++k) {
+    const double scale = k % 7 == 0 ? 1e-7 : 1e-3;
+    const Vec3 n = Vec3(u(rng), u(rng), u(rng) + 2.0).normalized();
+    std::vector<Vec3> a, b;
+    const int na = 1 + k % 12, nb = 1 + (k / 3) % 12;
+    for (int i = 0; i < na; ++i) a.push_back(scale * Vec3(u(rng), u(rng), k % 5 == 0 ? 0.0 : u(rng)));
+    for (int i = 0; i < nb; ++i) b.push_back(scale * Vec3(u(rng), u(rng), (k % 5 == 0 ? 0.0 : u(rng)) - 2.0));
+    if (k % 11 == 0) b = a;                                  // coincident sets
+    if (k % 13 == 0) a.insert(a.end(), a.begin(), a.end());  // repeated points
+    const double reach = k % 3 == 0 ? 0.0 : scale * std::abs(u(rng));
+    const Vec3 fallback = scale * Vec3(u(rng), u(rng), u(rng));
+    const Vec3 p = patch_centre(a, b, n, reach, fallback);
+    ASSERT_TRUE(p.allFinite()) << k;
+    EXPECT_NEAR(p.dot(n), fallback.dot(n), 1e-9 * scale) << k;
+    if ((p - fallback).norm() <= 1e-12 * scale) continue;
+    const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+    double lo1 = INFINITY, hi1 = -INFINITY, lo2 = INFINITY, hi2 = -INFINITY;
+    for (const Vec3& v : a) {
+      lo1 = std::min(lo1, v.dot(e1));
+      hi1 = std::max(hi1, v.dot(e1));
+      lo2 = std::min(lo2, v.dot(e2));
+      hi2 = std::max(hi2, v.dot(e2));
+    }
+    const double tol = 1e-5 * scale;
+    EXPECT_GE(p.dot(e1), lo1 - tol) << k;
+    EXPECT_LE(p.dot(e1), hi1 + tol) << k;
+    EXPECT_GE(p.dot(e2), lo2 - tol) << k;
+    EXPECT_LE(p.dot(e2), hi2 + tol) << k;
+  }
+  const std::vector<Vec3> cube_v = box_corners(Vec3::Constant(1e-3), Vec3(0, 0, 1e-3));
+  const std::vector<Vec3> plate = box_corners(Vec3(0.1, 0.1, 0.01), Vec3(0, 0, -0.01));
+  const Vec3 fb(1e-4, 0, 0);
+  EXPECT_EQ(patch_centre({}, plate, kUp, 1e-6, fb), fb);
+  EXPECT_EQ(patch_centre(cube_v, plate, kUp, NAN, fb), fb);
+  EXPECT_EQ(patch_centre(cube_v, plate, Vec3(0, 0, 2), 1e-6, fb), fb);  // not a unit normal
+  std::vector<Vec3> bad = cube_v;
+  bad[3] = Vec3(NAN, 0, 0);
+  EXPECT_TRUE(patch_centre(bad, plate, kUp, 1e-6, fb).allFinite());
 }
 
 TEST(ContactEnergy, HeadOnOnTheRigidAnvilIsHalfMVSquared) {
