@@ -51,11 +51,12 @@ Polygon2 hull_of(const std::vector<P2>& pts) {
   return h;
 }
 
-Vec3 patch_centre_of(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const Vec3& n, double reach, const Vec3& fallback) {
+Vec3 patch_centre_of(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const Vec3& n, double reach, const Vec3& fallback,
+                     bool b_is_face) {
   const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
-  const std::vector<P2> na = near_set(a, -n, reach, e1, e2), nb = near_set(b, n, reach, e1, e2);
+  const std::vector<P2> na = near_set(a, -n, reach, e1, e2), nb = near_set(b, n, b_is_face ? INFINITY : reach, e1, e2);
   const Polygon2 ha = hull_of(na), hb = hull_of(nb);
-  double scale = 0;  // squared extent of the near sets, for what counts as no area
+  double scale = 0;  // largest squared distance of a projected point from the world origin: the tolerances' scale
   for (const auto* set : {&na, &nb}) {
     for (const P2& q : *set) scale = std::max(scale, q.x() * q.x() + q.y() * q.y());
   }
@@ -95,10 +96,11 @@ Vec3 patch_centre_of(const std::vector<Vec3>& a, const std::vector<Vec3>& b, con
 }
 }  // namespace
 
-Vec3 patch_centre(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const Vec3& n, double reach, const Vec3& fallback) {
+Vec3 patch_centre(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const Vec3& n, double reach, const Vec3& fallback,
+                  bool b_is_face) {
   if (a.empty() || b.empty() || !(reach >= 0) || !(std::abs(n.norm() - 1.0) < 1e-6) || !fallback.allFinite()) return fallback;
   try {
-    const Vec3 p = patch_centre_of(a, b, n, reach, fallback);
+    const Vec3 p = patch_centre_of(a, b, n, reach, fallback, b_is_face);
     return p.allFinite() ? p : fallback;
   } catch (const std::exception&) {  // Boost.Geometry refuses input it cannot overlay: the solver's point
     return fallback;

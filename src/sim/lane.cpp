@@ -139,6 +139,7 @@ struct Lane::Impl {
   std::unique_ptr<btBoxShape> anvil_shape;
   std::unique_ptr<btRigidBody> anvil;
   double anvil_mass = 0.0;
+  btTransform anvil_tf_pre = btTransform::getIdentity();  // the anvil before the step
 
   std::vector<std::unique_ptr<Body>> bodies;  // in creation order (deterministic)
   int next_id = 0;
@@ -374,17 +375,25 @@ struct Lane::Impl {
     for (int k = 0; k < b.shape->getNumPoints(); ++k) out.push_back(from_bt(tf * pts[k]) / units::kLength);
     return out;
   }
-  // The anvil's eight corners (SI).
-  std::vector<Vec3> anvil_vertices() const {
+  // The anvil before the step (SI): its top face's four corners when `n` (pushing the body
+  // away from the anvil) is within 25 degrees of the face's normal, else its eight corners.
+  std::vector<Vec3> anvil_vertices(const Vec3& n, bool& top_face) const {
     std::vector<Vec3> out;
+    top_face = false;
     if (!anvil) return out;
-    const btTransform& tf = anvil->getWorldTransform();
+    const btTransform& tf = anvil_tf_pre;
+    top_face = from_bt(tf.getBasis().getColumn(2)).dot(n) > 0.9;
     const btVector3 h = anvil_shape->getHalfExtentsWithMargin();
-    for (int k = 0; k < 8; ++k) {
+    for (int k = top_face ? 4 : 0; k < 8; ++k) {
       const btVector3 c((k & 1) ? h.x() : -h.x(), (k & 2) ? h.y() : -h.y(), (k & 4) ? h.z() : -h.z());
       out.push_back(from_bt(tf * c) / units::kLength);
     }
     return out;
+  }
+  // A world point `p` (SI) before the step, carried with body b to its pose after the step.
+  Vec3 after_step(const Body& b, const Vec3& p) const {
+    const btVector3 local = b.tf_pre.inverse() * vec_bt(p * units::kLength);
+    return from_bt(b.rb->getWorldTransform() * local) / units::kLength;
   }
 
   // Body b as a contact event sees it (SI): velocities before the step; its pose before the
@@ -580,7 +589,9 @@ struct Lane::Impl {
         // speed, or the centroids' when that point separates).
         Vec3 vrel = side_a.velocity - (side_b ? side_b->velocity : Vec3::Zero());
         const double vn = l ? l->approach_speed : std::max(0.0, -vrel.dot(n));
-        p = detail::patch_centre(world_vertices(*A), B ? world_vertices(*B) : anvil_vertices(), n, vn * last_dt, p);
+        bool face = false;
+        const std::vector<Vec3> vb = B ? world_vertices(*B) : anvil_vertices(n, face);
+        p = detail::patch_centre(world_vertices(*A), vb, n, vn * last_dt, p, face);
         l = detail::measure_loading(side_a, side_b ? &*side_b : nullptr, p, n, s.contact_energy, share);
       }
       if (!l) continue;
@@ -600,13 +611,16 @@ struct Lane::Impl {
                      ev.damage_before_b, ev.damage_after_b, ev.broke_b, ev.t10_b);
       }
       events.push_back(ev);
+      // break_body works in the pose after the step: the patch point, found before it, moves
+      // with each body (the rule before measured the event after the step).
+      const bool moved = s.event_point == EventPoint::Patch;
       if (ev.broke_a) {
         A->breaking = true;
-        breakages.push_back({A, p, n, l->approach_speed, l->inverse_mass, ev.t10_a});
+        breakages.push_back({A, moved ? after_step(*A, p) : p, n, l->approach_speed, l->inverse_mass, ev.t10_a});
       }
       if (ev.broke_b) {
         B->breaking = true;
-        breakages.push_back({B, p, -n, l->approach_speed, l->inverse_mass, ev.t10_b});
+        breakages.push_back({B, moved ? after_step(*B, p) : p, -n, l->approach_speed, l->inverse_mass, ev.t10_b});
       }
     }
     return breakages;
@@ -956,6 +970,7 @@ struct Lane::Impl {
       b->w_pre = b->rb->getAngularVelocity();
       b->tf_pre = b->rb->getWorldTransform();
     }
+    if (anvil) anvil_tf_pre = anvil->getWorldTransform();
     const auto t0 = Clock::now();
     world.stepSimulation(dt, 0);  // one internal step of exactly dt
     timing.bullet += seconds_since(t0);

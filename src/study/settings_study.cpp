@@ -143,6 +143,7 @@ FollowErrors compare(const std::vector<FollowStats>& a, const std::vector<Follow
   const FollowStats t = totals(a), r = totals(ref);
   e.events = rel(t.secondary_events, r.secondary_events);
   e.energy = rel(t.secondary_energy, r.secondary_energy);
+  e.events_noise = e.energy_noise = NAN;  // unknown unless the drops pair up
   if (t.lane_events.size() == r.lane_events.size()) {
     double de2 = 0, dj2 = 0;
     for (size_t i = 0; i < t.lane_events.size(); ++i) {

@@ -82,11 +82,11 @@ struct FollowConfig {
 struct FollowErrors {
   double psd = 0;  ///< largest gap of the final distribution over the materials (points)
   double events = 0, energy = 0, rebreaks = 0, kinetic = 0;
-  /// Sampling noise of `events` and `energy`: the standard error of the summed difference to
-  /// the reference, paired by drop (sqrt(sum over drops of (a_i - r_i)^2), over the reference's
-  /// total). The drops after a breakage are chaotic, so a difference of this order is noise; a
-  /// setting whose difference stays within it is indistinguishable from the reference at this
-  /// sample size.
+  /// Noise of `events` and `energy`: the paired spread of the drops about the reference,
+  /// sqrt(sum over drops of (a_i - r_i)^2) over the reference's total (not centred: a bias
+  /// adds to it as bias^2 / drops). The drops after a breakage are chaotic: an error of this
+  /// order does not tell a setting from the reference at this sample size. NaN when the drops
+  /// do not pair up (other counts).
   double events_noise = 0, energy_noise = 0;
   double created = 0;     ///< energy created / impact energy
   double normalised = 0;  ///< max of each error over its tolerance

@@ -49,7 +49,7 @@ TEST(ClosedForms, FaceOnDropAbsorbsHalfVSquared) {
     ASSERT_FALSE(lane.events().empty());
     const ContactEvent& e = lane.events().front();
     // The approach speed includes g over the 10 um gap: v^2 + 2 g h, up to the velocity one
-    // step of gravity adds (g dt, dt = 2 us): |dE| <= v g dt.
+    // step of gravity adds (g dt, dt <= 2 us, the cap 1 us): |dE| <= v g dt.
     const double vi2 = v * v + 2 * 9.81 * 1e-5;
     EXPECT_NEAR(e.specific_energy_a, vi2 / 2, 1e-9 * vi2 + v * 9.81 * 2e-6) << "v = " << v;
     EXPECT_EQ(e.body_b, -1);

@@ -83,6 +83,25 @@ TEST(ContactPatch, SlightlyTiltedFaceOnAPlaneIsCentred) {
   EXPECT_NEAR(e.y(), -0.2e-3, 1e-12);
 }
 
+TEST(ContactPatch, TheAnvilsTopFaceIsWholeUnderATiltedNormal) {
+  // A 0.3 mm fragment lying flat on the 0.1 m anvil, a normal tilted by 1e-4 rad (as Bullet's
+  // may be) and a slow approach's reach of 2 um: taken by the reach, the anvil's corners lie up
+  // to 10 um apart along the normal and its near set is one corner, so the patch is not found;
+  // as a whole face it is, under the fragment's centre.
+  const double a = 0.3e-3;
+  const auto frag = box_corners(Vec3::Constant(a / 2), Vec3(0.01, -0.004, a / 2));
+  std::vector<Vec3> top;
+  for (const Vec3& v : box_corners(Vec3(0.05, 0.05, 0.0125), Vec3(0, 0, -0.0125)))
+    if (v.z() > -1e-9) top.push_back(v);  // the top face, z = 0
+  const Vec3 n = Vec3(1e-4, 0.5e-4, 1).normalized();
+  const Vec3 corner = frag[0];
+  const Vec3 whole = patch_centre(frag, top, n, 2e-6, corner, true);
+  EXPECT_NEAR(whole.x(), 0.01, 1e-8);
+  EXPECT_NEAR(whole.y(), -0.004, 1e-8);
+  const Vec3 by_reach = patch_centre(frag, top, n, 2e-6, corner, false);
+  EXPECT_GT((by_reach - whole).norm(), 0.1 * a);  // what the reach alone would give
+}
+
 TEST(ContactPatch, CornerOnAFaceIsTheCorner) {
   const double a = 5e-3;
   const Mat3 R = (Eigen::AngleAxisd(0.6, Vec3(1, 0, 0)) * Eigen::AngleAxisd(0.5, Vec3(0, 1, 0))).toRotationMatrix();

@@ -227,7 +227,10 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // 1 us (the first impacts' energies change where the solver's first impulse was off-centre,
   // every step after the approach changes); with the event point and cap of before the
   // previous value 0xa8a7aca66e9b79f9 comes out (below).
-  EXPECT_EQ(a.state_hash, 0x6d092af2134c89a8ULL) << std::hex << a.state_hash;
+  // Then (review) the anvil's whole top face as the patch's other side (a tilted normal put its
+  // corners apart, was 0x6d092af2134c89a8) and the breakage's point carried to the pose after
+  // the step.
+  EXPECT_EQ(a.state_hash, 0x84e3d715d670be94ULL) << std::hex << a.state_hash;
 }
 
 TEST(Determinism, PreviousEventPointAndCapKeepTheirPinnedHash) {

@@ -41,10 +41,17 @@ struct Touch {
 /// the overlap of the two near polygons when it has an area, else the mean of the near vertices
 /// of one body that lie on the other's near polygon (a vertex or an edge on a face), else
 /// `fallback`. The component along n is `fallback`'s (it does not change r x n).
-Vec3 patch_centre(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const Vec3& n, double reach, const Vec3& fallback);
+/// `b_is_face`: `b` is one flat face, all of it near (the anvil's top face: over its 0.1 m a
+/// normal tilted by 1e-4 rad would put its corners 10 um apart, more than a slow approach's
+/// reach). Input it cannot use (no vertices, a NaN reach, a normal that is not unit, a
+/// Boost.Geometry exception, a non-finite result) gives `fallback`.
+Vec3 patch_centre(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const Vec3& n, double reach, const Vec3& fallback,
+                  bool b_is_face = false);
 
-/// One body of a contact pair as the event sees it (SI): its pose after the step (where the
-/// contact was found) and its velocities before the step (the approach that made the contact).
+/// One body of a contact pair as the event sees it (SI): its pose (before the step, where
+/// Bullet's collision detection found the contact, with EventPoint::Patch; after it with
+/// EventPoint::Impulse, the rule before) and its velocities before the step (the approach that
+/// made the contact).
 struct ContactSide {
   double mass = 0.0;                     ///< (unit: kg), > 0
   Vec3 inertia_diag = Vec3::Ones();      ///< principal moments (unit: kg m^2), > 0
