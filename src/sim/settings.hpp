@@ -79,9 +79,10 @@ inline constexpr std::array<EnumName<StepBound>, 2> kStepBoundNames{
 struct SimSettings {
   // --- time stepping
   /// Largest time step (unit: s). 1 us since 2026-12-17: in the follow-up study (64 drops per
-  /// material) 2 us puts 8-9 % less energy into the secondary events than the reference and
-  /// misses a re-breakage, 1 us is within every tolerance (docs/simulation.md, "Fourth pass"). It
-  /// became possible once the event point no longer depended on the first step's depth.
+  /// material) 1 us keeps the secondary events' energy within 0.7 % of the reference and the
+  /// progeny within 0.01 points, but counts 25.8 % fewer events (tolerance 25 %); 2 us puts
+  /// 5.6-9.2 % less energy into them (docs/simulation.md, "Fourth pass"). It became possible once
+  /// the event point no longer depended on the first step's depth.
   double max_time_step = 1e-6;
   /// Smallest time step; a step needing less ends the run with an error (unit: s).
   double min_time_step = 1e-9;
