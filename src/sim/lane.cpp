@@ -383,11 +383,9 @@ struct Lane::Impl {
     if (!anvil) return out;
     const btTransform& tf = anvil_tf_pre;
     top_face = from_bt(tf.getBasis().getColumn(2)).dot(n) > 0.9;
-    const btVector3 h = anvil_shape->getHalfExtentsWithMargin();
-    for (int k = top_face ? 4 : 0; k < 8; ++k) {
-      const btVector3 c((k & 1) ? h.x() : -h.x(), (k & 2) ? h.y() : -h.y(), (k & 4) ? h.z() : -h.z());
-      out.push_back(from_bt(tf * c) / units::kLength);
-    }
+    // make_box lists the corners with -z first: the last four are the top face.
+    const std::vector<Vec3> corners = make_box(from_bt(anvil_shape->getHalfExtentsWithMargin())).vertices;
+    for (size_t k = top_face ? 4 : 0; k < corners.size(); ++k) out.push_back(from_bt(tf * vec_bt(corners[k])) / units::kLength);
     return out;
   }
   // A world point `p` (SI) before the step, carried with body b to its pose after the step.
@@ -587,7 +585,7 @@ struct Lane::Impl {
       if (s.event_point == EventPoint::Patch) {
         // The patch the approach reaches within the step (at the impulse point's approach
         // speed, or the centroids' when that point separates).
-        Vec3 vrel = side_a.velocity - (side_b ? side_b->velocity : Vec3::Zero());
+        const Vec3 vrel = side_a.velocity - (side_b ? side_b->velocity : Vec3::Zero());
         const double vn = l ? l->approach_speed : std::max(0.0, -vrel.dot(n));
         bool face = false;
         const std::vector<Vec3> vb = B ? world_vertices(*B) : anvil_vertices(n, face);

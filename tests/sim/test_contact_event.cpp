@@ -58,10 +58,7 @@ TEST(ContactTouch, WithoutImpulseThePlainMean) {
 
 // The eight corners of a box of half extents h, rotated by R about its centre c (world, m).
 std::vector<Vec3> box_corners(const Vec3& h, const Vec3& c, const Mat3& R = Mat3::Identity()) {
-  std::vector<Vec3> v;
-  for (int k = 0; k < 8; ++k)
-    v.push_back(c + R * Vec3((k & 1) ? h.x() : -h.x(), (k & 2) ? h.y() : -h.y(), (k & 4) ? h.z() : -h.z()));
-  return v;
+  return transformed(make_box(h), R, c).vertices;
 }
 
 TEST(ContactPatch, SlightlyTiltedFaceOnAPlaneIsCentred) {
