@@ -797,7 +797,16 @@ struct Lane::Impl {
   //   min(own step of each body)   the old rule for both bodies;
   // the lane's step is the smallest over all pairs that can meet within max_time_step. A body
   // far from everything (and pairs moving together) no longer holds the step down, and the
-  // step is never smaller than the old rule's. U is the smallest of three bounds on the rate
+  // step is never smaller than the old rule's. Free flight: the step may exceed max_time_step
+  // (the cap c), up to max_free_time_step H, as long as no pair can touch within it: a pair
+  // allows max(g / U_H - 2.5 c, min(c, the pair's step above)), g / U_H the earliest it can
+  // touch (U_H its closing-speed bound over H): a free step ends at least 2.5 caps of approach
+  // before the pair can touch, so the approach ends in capped steps as before, its first
+  // contact half a step deep, not systematically at zero depth (where Bullet's first manifold
+  // of a face-on contact is partial and its solver spins the body: a face-on bounce then
+  // came off at 219 rad/s). A body spinning at w allows max(c, 2 f / |w|) (it
+  // turns at most 2 f rad per step; the rim moves f x its size). While any active body is in
+  // contact the step is at most c. With H = c this is the rule above bit for bit. U is the smallest of three bounds on the rate
   // at which the distance of two rigid bodies (velocities v, spins w, centroids c, radii r
   // of the hulls about the centroids) can decrease:
   //   |v_A - v_B| + |w_A| r_A + |w_B| r_B   (any two points), and, for both labellings,
@@ -806,6 +815,7 @@ struct Lane::Impl {
   // B is at most the distance away, and the centroids drift by |v_A - v_B| dt). Fragments
   // spawned with one rigid field have a zero first term: they do not limit each other until
   // they interact.
+  static constexpr double kFreeApproachCaps = 2.5;
   struct Item {
     Body* b;
     btVector3 c, v, w;
@@ -818,10 +828,23 @@ struct Lane::Impl {
     const double u = v.length() + 0.5 * size * w.length();
     return u > 0 ? s.max_motion_fraction * size / u : INFINITY;
   }
-  double choose_dt_approach(double cap) {
-    double dt = cap;
+  bool active_contact() {
+    for (const auto& entry : in_contact) {
+      for (int id : {entry.first.first, entry.first.second}) {
+        const Body* b = id >= 0 ? find(id) : nullptr;
+        if (b && b->rb && b->rb->isActive()) return true;
+      }
+    }
+    return false;
+  }
+  double choose_dt_approach(double max_dt) {
+    const double cap = std::min(max_dt, s.max_time_step);
+    const double H = std::min(max_dt, std::max(s.max_free_time_step, s.max_time_step));
+    // While any active body is in contact (Bullet's manifold held points at the last step, even
+    // if it is separating now) the whole step is capped: those contacts are solved in it.
+    double dt = H > cap && active_contact() ? cap : H;
     const double f = s.max_motion_fraction;
-    const double g_dv = s.gravity * units::kAcceleration * cap;  // speed gravity adds in a step
+    const double g_dv = s.gravity * units::kAcceleration * H;  // speed gravity adds in the longest step
     items.clear();
     for (const auto& bp : bodies) {
       Body* b = bp.get();
@@ -837,9 +860,10 @@ struct Lane::Impl {
               b->rb->isActive()};
       it.speed = it.v.length() + it.w.length() * b->radius;
       it.own = it.active ? own_step(*b, it.v, it.w) : INFINITY;
-      const double reach = b->radius + it.speed * cap;
-      it.lo = it.c.x() - reach;
-      it.hi = it.c.x() + reach;
+      if (it.active && H > cap) {
+        const double wl = it.w.length();
+        if (wl > 0) dt = std::min(dt, std::max(cap, 2 * f / wl));
+      }
       items.push_back(it);
       if (!it.active || !anvil) continue;
       // The anvil fills z <= 0 (top face at z = 0): the lowest hull vertex's height bounds the gap.
@@ -848,14 +872,15 @@ struct Lane::Impl {
         // Over the anvil's top face for the whole step (its box cannot be reached from a side):
         // only the downward speed of the lowest point closes the gap, at most the centroid's
         // downward speed (gravity's share in the step included) plus the spin at the radius.
-        const double h = units::length_to_sim(L_anvil), reach_full = b->radius + U * cap;
+        const double h = units::length_to_sim(L_anvil), reach_full = b->radius + U * H;
         if (std::abs(it.c.x()) + reach_full < h && std::abs(it.c.y()) + reach_full < h) {
           U = std::max(0.0, -it.v.z()) + g_dv + it.w.length() * b->radius;
         }
       }
-      if (anvil_mass == 0.0 && it.c.z() - b->radius > U * cap) continue;  // cannot reach the anvil in a step
+      if (anvil_mass == 0.0 && it.c.z() - b->radius > U * H) continue;  // cannot reach the anvil in a step
       const double a = f * units::length_to_sim(b->size);
-      if (!(U > 0) || !(std::max(a / U, it.own) < dt)) continue;  // cannot limit the step, whatever its gap
+      // cannot limit the step, whatever its gap (the bound below at a zero gap)
+      if (!(U > 0) || !(std::min(cap, std::max(a / U, it.own)) < dt)) continue;
       double gap = 0.0;
       if (anvil_mass == 0.0) {
         const btVector3 down = b->rb->getWorldTransform().getBasis().transpose() * btVector3(0, 0, -1);
@@ -864,8 +889,24 @@ struct Lane::Impl {
         for (int k = 0; k < b->shape->getNumPoints(); ++k) reach_down = std::max(reach_down, pts[k].dot(down));
         gap = std::max(0.0, it.c.z() - reach_down);
       }
-      const double pair_dt = U > 0 ? std::max((gap + a) / U, it.own) : INFINITY;
+      double pair_dt = U > 0 ? std::min(cap, std::max((gap + a) / U, it.own)) : INFINITY;
+      if (H > cap && U > 0) pair_dt = std::max(gap / U - kFreeApproachCaps * cap, pair_dt);  // free until near the anvil
       dt = std::min(dt, pair_dt);
+    }
+    // Pairs that can meet within `horizon`: first within the cap; only if the step is still
+    // longer than the cap, within H. A pair that cannot meet within the cap allows more than the
+    // cap (its sphere gap exceeds its closing-rate bound times the cap), so once the step is at
+    // most the cap the farther pairs cannot lower it.
+    pair_steps(cap, cap, H, dt);
+    if (dt > cap) pair_steps(H, cap, H, dt);
+    return dt;
+  }
+  void pair_steps(double horizon, double cap, double H, double& dt) {
+    const double f = s.max_motion_fraction;
+    for (Item& it : items) {
+      const double reach = it.b->radius + it.speed * horizon;
+      it.lo = it.c.x() - reach;
+      it.hi = it.c.x() + reach;
     }
     std::sort(items.begin(), items.end(),
               [](const Item& p, const Item& q) { return p.lo < q.lo || (p.lo == q.lo && p.b->id < q.b->id); });
@@ -875,26 +916,34 @@ struct Lane::Impl {
         const Item& B = items[j];
         if (!A.active && !B.active) continue;
         const btVector3 dc = A.c - B.c;
-        const double reach = (A.speed + B.speed) * cap;
+        const double reach = (A.speed + B.speed) * horizon;
         const double rr = A.b->radius + B.b->radius + reach;
         if (std::abs(dc.y()) > rr || std::abs(dc.z()) > rr) continue;  // cheap box test first
         const double sphere_gap = dc.length() - A.b->radius - B.b->radius;
-        if (sphere_gap > reach) continue;  // cannot meet within max_time_step
+        if (sphere_gap > reach) continue;  // cannot meet within the horizon
         const btVector3 dv = A.v - B.v;
         const double a = f * units::length_to_sim(std::min(A.b->size, B.b->size));
         const double dvl = dv.length();
         const double crude = dvl + A.w.length() * A.b->radius + B.w.length() * B.b->radius;
         const double own = std::min(A.own, B.own);
-        auto pair_step = [&](double g) {
-          const double drift = dvl * cap + g + a;
+        // U over a step of length `len` that may close the gap g and penetrate by `allowance`.
+        auto closing_rate = [&](double len, double g, double allowance) {
+          const double drift = dvl * len + g + allowance;
           const double tight_ab = (dv - B.w.cross(dc)).length() + (A.w - B.w).length() * A.b->radius + B.w.length() * drift;
           const double tight_ba = (dv - A.w.cross(dc)).length() + (A.w - B.w).length() * B.b->radius + A.w.length() * drift;
-          const double U = std::min({crude, tight_ab, tight_ba});
-          return U > 0 ? std::max((g + a) / U, own) : INFINITY;
+          return std::min({crude, tight_ab, tight_ba});
         };
-        // (g + a) / U does not decrease with g (each term of U grows with a slope |w| at most its
-        // offset over a): a pair that does not limit the step with the sphere gap does not with
-        // a larger cached bound either, and its bound is not looked up.
+        auto pair_step = [&](double g) {
+          const double U = closing_rate(cap, g, a);
+          const double contact = U > 0 ? std::min(cap, std::max((g + a) / U, own)) : INFINITY;
+          if (!(H > cap)) return contact;
+          const double UH = closing_rate(H, g, 0.0);  // the earliest the pair can touch: g / UH
+          return UH > 0 ? std::max(g / UH - kFreeApproachCaps * cap, contact) : INFINITY;
+        };
+        // The step does not decrease with g ((g + a) / U and g / UH grow with it: each term of U
+        // grows with a slope |w| at most its offset over a, or over g): a pair that does not
+        // limit the step with the sphere gap does not with a larger cached bound either, and its
+        // bound is not looked up.
         const double g0 = std::max(0.0, sphere_gap);
         double pair_dt = pair_step(g0);
         if (!(pair_dt < dt)) continue;
@@ -913,11 +962,10 @@ struct Lane::Impl {
         dt = std::min(dt, pair_dt);
       }
     }
-    return dt;
   }
 
   double choose_dt(double max_dt) {
-    if (s.step_bound == StepBound::Approach) return choose_dt_approach(std::min(max_dt, s.max_time_step));
+    if (s.step_bound == StepBound::Approach) return choose_dt_approach(max_dt);
     return choose_dt_own_size(max_dt);
   }
 

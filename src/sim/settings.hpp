@@ -78,12 +78,21 @@ inline constexpr std::array<EnumName<StepBound>, 2> kStepBoundNames{
 /// One settings struct for the Bullet world and the breakage layer.
 struct SimSettings {
   // --- time stepping
-  /// Largest time step (unit: s). 1 us since 2026-12-17: in the follow-up study (64 drops per
-  /// material) 1 us keeps the secondary events' energy within 0.7 % of the reference and the
-  /// progeny within 0.01 points, but counts 25.8 % fewer events (tolerance 25 %); 2 us puts
-  /// 5.6-9.2 % less energy into them (docs/simulation.md, "Fourth pass"). It became possible once
-  /// the event point no longer depended on the first step's depth.
-  double max_time_step = 1e-6;
+  /// Largest time step while a pair of bodies (or a body and the anvil) can meet within it
+  /// (unit: s). 2 us since 2026-12-18: in the follow-up study of 2026-12-17 (64 drops per
+  /// material, a 0.1 us reference) 2 us was within every tolerance and on the Pareto front
+  /// (normalised 0.78), 1 us was not (1.03: 25.8 % fewer secondary events), both within the
+  /// noise floor's 1.00; the fifth pass measures it again (docs/simulation.md). The contact
+  /// patch's centre (event_point) keeps a face-on first contact exact at either cap.
+  double max_time_step = 2e-6;
+  /// Largest time step while no pair of bodies (nor a body and the anvil) can meet within it:
+  /// the whole lane in free flight or asleep (unit: s, >= max_time_step). A step of this length
+  /// ends at most touching (its gap over a bound on its closing speed), and a spinning body
+  /// turns at most 2 x max_motion_fraction rad in it; once a pair can meet within the step,
+  /// max_time_step caps it. Setting it to max_time_step gives the rule before 2026-12-18 (every
+  /// step capped, bit for bit). Bodies flying between two contacts (a fragment thrown up, a
+  /// particle's flight after its rebound) no longer hold the lane at max_time_step.
+  double max_free_time_step = 50e-6;
   /// Smallest time step; a step needing less ends the run with an error (unit: s).
   double min_time_step = 1e-9;
   /// The step adapts so that no body moves more than this fraction of its own size in one

@@ -210,13 +210,15 @@ std::vector<FollowConfig> default_followup_grid() {
        [](sim::SimSettings& s) { s.anvil_normal_approach = !s.anvil_normal_approach; });
   vary("refine_gaps=" + std::string(d.refine_gaps ? "false" : "true"),
        [](sim::SimSettings& s) { s.refine_gaps = !s.refine_gaps; });
-  vary("max_time_step=0.5us", [](sim::SimSettings& s) { s.max_time_step = 0.5e-6; });
-  vary("max_time_step=2us", [](sim::SimSettings& s) { s.max_time_step = 2e-6; });
+  vary("max_time_step=1us", [](sim::SimSettings& s) { s.max_time_step = 1e-6; });
   vary("max_time_step=5us", [](sim::SimSettings& s) { s.max_time_step = 5e-6; });
+  vary("no free-flight steps (max_free_time_step = max_time_step)",
+       [](sim::SimSettings& s) { s.max_free_time_step = s.max_time_step; });
+  vary("max_free_time_step=200us", [](sim::SimSettings& s) { s.max_free_time_step = 200e-6; });
   vary("event_point=impulse", [](sim::SimSettings& s) { s.event_point = sim::EventPoint::Impulse; });
-  vary("previous default (2 us, event_point=impulse)", [](sim::SimSettings& s) {
-    s.max_time_step = 2e-6;
-    s.event_point = sim::EventPoint::Impulse;
+  vary("previous default (1 us cap, no free-flight steps)", [](sim::SimSettings& s) {
+    s.max_time_step = 1e-6;
+    s.max_free_time_step = 1e-6;
   });
   vary("fragment_hull_vertices=16", [](sim::SimSettings& s) { s.fragment_hull_vertices = 16; });
   vary("fragment_hull_vertices=48", [](sim::SimSettings& s) { s.fragment_hull_vertices = 48; });
@@ -228,6 +230,7 @@ sim::SimSettings followup_reference(const sim::SimSettings& s) {
   sim::SimSettings rs = s;
   rs.max_motion_fraction /= 10;
   rs.max_time_step /= 10;
+  rs.max_free_time_step /= 10;
   // The reference takes the stricter of each step-bound choice: the anvil closes a body's gap
   // at its full speed (not only its downward speed) and no gap is refined beyond the bounding
   // spheres and the separation cache, so no setting under study is its own reference.

@@ -34,9 +34,11 @@ TEST(ClosedForms, FreeFall) {
   double t = 0;
   while (t < 0.01 - 1e-15) t += lane.step(0.01 - t);
   const double z = lane.bodies()[0].position.z();
-  // Semi-implicit Euler: z = z0 - g t^2/2 - g t dt/2 with a fixed dt = max_time_step.
+  // Free flight (nothing to meet): steps of max_free_time_step. Semi-implicit Euler: z = z0 -
+  // g t^2/2 - g t dt/2 with a fixed dt (2.5 um here); the velocity is exact.
+  EXPECT_EQ(lane.steps(), static_cast<std::uint64_t>(std::ceil(0.01 / s.max_free_time_step - 1e-9)));
   const double exact = 0.1 - 0.5 * 9.81 * t * t;
-  EXPECT_NEAR(z, exact, 9.81 * t * s.max_time_step);
+  EXPECT_NEAR(z, exact - 0.5 * 9.81 * t * s.max_free_time_step, 1e-3 * 9.81 * t * s.max_free_time_step);
   EXPECT_NEAR(lane.bodies()[0].velocity.z(), -9.81 * t, 1e-9);
 }
 
@@ -170,7 +172,11 @@ TEST(ClosedForms, RestingContactIsNotANewEventEveryStep) {
   s.min_specific_energy = 0;  // record even the weakest loadings
   Lane lane(copper(), s, 1);
   lane.add(cube_at(Vec3(0, 0, kA / 2 + 1e-6), Vec3(0, 0, -0.02)));
-  while (lane.time() < 10e-3) lane.step(1.0);
+  unsigned contact_steps = 0;
+  while (lane.time() < 10e-3) {
+    lane.step(1.0);
+    contact_steps += lane.bodies_in_contact() > 0;
+  }
   // The landing and its bounces (0.02 m/s halving each time down to the 1 mm/s restitution
   // threshold), not one event per step of resting contact.
   EXPECT_LE(lane.events().size(), 8u);
@@ -178,7 +184,9 @@ TEST(ClosedForms, RestingContactIsNotANewEventEveryStep) {
   for (size_t k = 1; k < lane.events().size(); ++k) {
     EXPECT_LT(lane.events()[k].approach_speed, 0.75 * lane.events()[k - 1].approach_speed);
   }
-  EXPECT_GT(lane.steps(), 4000u);
+  // Asleep only after rest_time in contact, at most max_time_step per step (free steps only
+  // in the flights between bounces and once asleep).
+  EXPECT_GE(contact_steps, static_cast<unsigned>(s.rest_time / s.max_time_step));
   EXPECT_TRUE(lane.all_asleep());
   EXPECT_NEAR(lane.bodies()[0].position.z(), kA / 2, 2e-3 * kA);
 }

@@ -35,7 +35,25 @@ double lowest_z(const BodyView& b) {
 TEST(Followup, FreeFragmentFarFromEverythingDoesNotHoldTheStepDown) {
   // A 0.25 mm fragment at 60 m/s, 20 mm above the anvil, moving sideways: the old rule gives
   // it f size / v = 0.01 x 0.25 mm / 60 m/s = 4.2e-8 s; nothing is within reach, so the step
-  // is max_time_step.
+  // is max_free_time_step (free flight), or max_time_step with the free step off.
+  {
+    SimSettings s;
+    s.gravity = 0;
+    s.max_free_time_step = s.max_time_step;
+    Lane lane(copper(), s, 1);
+    lane.add(cube(0.25e-3, Vec3(0, 0, 20e-3), Vec3(60, 0, 0)));
+    EXPECT_EQ(lane.step(1.0), s.max_time_step);
+  }
+  {
+    // Spinning at 1e3 rad/s in free flight: it turns at most 2 f = 0.02 rad per step.
+    SimSettings s;
+    s.gravity = 0;
+    Lane lane(copper(), s, 1);
+    InitialBody b = cube(0.25e-3, Vec3(0, 0, 20e-3), Vec3(60, 0, 0));
+    b.angular_velocity = Vec3(0, 0, 1e3);
+    lane.add(b);
+    EXPECT_NEAR(lane.step(1.0), 2 * s.max_motion_fraction / 1e3, 1e-12);
+  }
   for (StepBound rule : {StepBound::OwnSize, StepBound::Approach}) {
     SimSettings s;
     s.step_bound = rule;
@@ -46,7 +64,7 @@ TEST(Followup, FreeFragmentFarFromEverythingDoesNotHoldTheStepDown) {
     if (rule == StepBound::OwnSize) {
       EXPECT_NEAR(dt, 0.01 * 0.25e-3 / 60.0, 1e-12 * dt);
     } else {
-      EXPECT_EQ(dt, s.max_time_step);
+      EXPECT_EQ(dt, s.max_free_time_step);
     }
   }
 }
@@ -71,7 +89,7 @@ TEST(Followup, SlidingOverTheAnvilDoesNotHoldTheStepDown) {
       lane.add(cube(edge, c.centre, c.velocity));
       const double dt = lane.step(1.0);
       if (c.free && normal) {
-        EXPECT_EQ(dt, s.max_time_step);
+        EXPECT_EQ(dt, s.max_free_time_step);  // not touching yet: 1 um / (g H) is 2 ms away
       } else {
         EXPECT_LT(dt, 2.0 * s.max_motion_fraction * edge / v);
       }
@@ -157,7 +175,7 @@ TEST(Followup, ApproachingPairsStillMeetAtTheClosedFormEnergy) {
   lane.add(cube(a, Vec3::Zero(), Vec3::Zero()));
   lane.add(cube(a, Vec3(0, 0, a + 2e-3), Vec3(0, 0, -v)));
   const double first = lane.step(1.0);
-  EXPECT_EQ(first, s.max_time_step);  // 2 mm away: nothing within reach of one step
+  EXPECT_EQ(first, s.max_free_time_step);  // 2 mm away: nothing within reach of one step
   while (lane.events().empty() && lane.time() < 1e-3) lane.step(1.0);
   ASSERT_EQ(lane.events().size(), 1u);
   EXPECT_NEAR(lane.events()[0].specific_energy_a, v * v / 8, 1e-6 * v * v);

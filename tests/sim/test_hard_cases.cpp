@@ -230,6 +230,17 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // Then (review) the anvil's whole top face as the patch's other side (a tilted normal put its
   // corners apart, was 0x6d092af2134c89a8) and the breakage's point carried to the pose after
   // the step.
+  // 2026-12-18 (fifth pass): free-flight steps (max_free_time_step) and the 2 us cap; with the
+  // free step off and the 1 us cap the previous value 0x84e3d715d670be94 comes out (below).
+  EXPECT_EQ(a.state_hash, 0x59e02a6167350eecULL) << std::hex << a.state_hash;
+}
+
+TEST(Determinism, CappedFreeFlightAndPreviousCapKeepTheirPinnedHash) {
+  DropSpec spec = small_scene(4);
+  spec.settings.max_time_step = 1e-6;
+  spec.settings.max_free_time_step = 1e-6;
+  const DropResult a = run_drop(spec, 1);
+  EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   EXPECT_EQ(a.state_hash, 0x84e3d715d670be94ULL) << std::hex << a.state_hash;
 }
 
@@ -237,6 +248,7 @@ TEST(Determinism, PreviousEventPointAndCapKeepTheirPinnedHash) {
   DropSpec spec = small_scene(4);
   spec.settings.event_point = EventPoint::Impulse;
   spec.settings.max_time_step = 2e-6;
+  spec.settings.max_free_time_step = 2e-6;  // every step capped, as then
   EXPECT_EQ(run_drop(spec, 2).state_hash, 0xa8a7aca66e9b79f9ULL);
 }
 
@@ -252,6 +264,7 @@ TEST(Determinism, PreviousStepBoundsKeepTheirPinnedHashes) {
   spec.settings.fragment_hull_vertices = 0;
   spec.settings.event_point = EventPoint::Impulse;  // and the event point and step cap of then
   spec.settings.max_time_step = 2e-6;
+  spec.settings.max_free_time_step = 2e-6;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   EXPECT_EQ(a.state_hash, 0xd69f252a6ebcaf53ULL) << std::hex << a.state_hash;
@@ -268,6 +281,7 @@ TEST(Determinism, OwnSizeStepRuleReproducesThePreviousPinnedHash) {
   spec.settings.step_bound = StepBound::OwnSize;
   spec.settings.fragment_hull_vertices = 0;  // fragments' hulls capped at max_hull_vertices only, as then
   spec.settings.max_time_step = 2e-6;        // and the step cap of then
+  spec.settings.max_free_time_step = 2e-6;
   spec.settings.event_point = EventPoint::Impulse;
   EXPECT_EQ(run_drop(spec, 2).state_hash, 0xf5788b8b79d5fb9cULL);
 }
