@@ -137,7 +137,7 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
   csv << std::setprecision(6)
       << "config,wall_seconds,cpu_seconds,broken_first_impact,steps,psd_gap_points,secondary_events,secondary_events_error,"
          "secondary_events_noise,secondary_energy_J,secondary_energy_error,secondary_energy_noise,rebreaks,rebreaks_error,kinetic_energy_end_J,kinetic_energy_error,"
-         "energy_created_J,energy_created_relative,mass_error_relative,normalised_error\n";
+         "energy_created_J,energy_created_relative,mass_error_relative,face_on_error,normalised_error\n";
   nlohmann::ordered_json j;
   j["mode"] = "followup";
   j["after_s"] = after;
@@ -147,7 +147,8 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
                      {"secondary_energy_relative", kTolSecondaryEnergy},
                      {"rebreaks_relative_to_max_ref_4", kTolRebreaks},
                      {"kinetic_energy_end_relative", kTolKinetic},
-                     {"energy_created_relative", kTolCreated}};
+                     {"energy_created_relative", kTolCreated},
+                     {"face_on_error", kTolFaceOn}};
   const FollowStats rt = study::totals(ref);
   j["reference"] = {{"wall_seconds", rt.wall},
                     {"cpu_seconds", rt.cpu},
@@ -158,10 +159,11 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
                     {"rebreaks", rt.rebreaks},
                     {"kinetic_energy_end_J", rt.kinetic_end},
                     {"energy_created_J", rt.created},
-                    {"mass_error_relative", rt.mass_error}};
+                    {"mass_error_relative", rt.mass_error},
+                    {"face_on_error", rt.face_on_error}};
   csv << "\"reference (step bound / 10)\"," << rt.wall << "," << rt.cpu << "," << rt.broken_first << "," << rt.steps << ",0,"
       << rt.secondary_events << ",0,0," << rt.secondary_energy << ",0,0," << rt.rebreaks << ",0," << rt.kinetic_end << ",0,"
-      << rt.created << "," << rt.created / rt.impact << "," << rt.mass_error << ",0\n";
+      << rt.created << "," << rt.created / rt.impact << "," << rt.mass_error << "," << rt.face_on_error << ",0\n";
   std::vector<double> cost, err;
   for (size_t i = 0; i < grid.size(); ++i) {
     const FollowConfig& c = grid[i];
@@ -173,7 +175,7 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
     csv << '"' << c.name << "\"," << t.wall << "," << t.cpu << "," << t.broken_first << "," << t.steps << "," << e.psd << ","
         << t.secondary_events << "," << e.events << "," << e.events_noise << "," << t.secondary_energy << "," << e.energy << ","
         << e.energy_noise << "," << t.rebreaks << "," << e.rebreaks << "," << t.kinetic_end << "," << e.kinetic << ","
-        << t.created << "," << e.created << "," << t.mass_error << "," << e.normalised << "\n";
+        << t.created << "," << e.created << "," << t.mass_error << "," << e.face_on << "," << e.normalised << "\n";
     j["configs"].push_back({{"config", c.name},
                             {"wall_seconds", t.wall},
                             {"cpu_seconds", t.cpu},
@@ -193,6 +195,7 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
                             {"energy_created_J", t.created},
                             {"energy_created_relative", e.created},
                             {"mass_error_relative", t.mass_error},
+                            {"face_on_error", e.face_on},
                             {"normalised_error", e.normalised},
                             {"within_tolerances", e.normalised <= 1.0},
                             {"noise_floor", noise_floor}});

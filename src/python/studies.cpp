@@ -120,7 +120,7 @@ py::dict errors_dict(const std::vector<std::string>& names, const std::vector<st
 
 py::dict follow_dict(const std::vector<std::string>& names, const std::vector<study::FollowStats>& st,
                      const std::vector<study::FollowErrors>& er) {
-  std::vector<double> wall, cpu, sec_e, kin, created, mass, epsd, eev, een, ereb, ekin, ecr, norm, nev, nen;
+  std::vector<double> wall, cpu, sec_e, kin, created, mass, epsd, eev, een, ereb, ekin, ecr, norm, nev, nen, face;
   std::vector<int> broken, sec, reb;
   std::vector<std::uint64_t> steps;
   for (size_t i = 0; i < st.size(); ++i) {
@@ -144,6 +144,7 @@ py::dict follow_dict(const std::vector<std::string>& names, const std::vector<st
     ereb.push_back(e.rebreaks);
     ekin.push_back(e.kinetic);
     ecr.push_back(e.created);
+    face.push_back(s.face_on_error);
     norm.push_back(e.normalised);
   }
   py::dict d;
@@ -166,6 +167,7 @@ py::dict follow_dict(const std::vector<std::string>& names, const std::vector<st
   d["rebreaks_error"] = array_of(ereb);
   d["kinetic_error"] = array_of(ekin);
   d["energy_created_ratio"] = array_of(ecr);
+  d["face_on_error"] = array_of(face);
   d["normalised_error"] = array_of(norm);
   return d;
 }

@@ -108,9 +108,32 @@ std::vector<FollowStats> run_followup(const std::vector<model::Material>& mats, 
     f.created = r.kinetic_energy_created;
     f.mass_error = r.max_mass_error_relative;
     f.steps = r.steps;
+    f.face_on_error = face_on_error(mats[m], settings);
     out.push_back(std::move(f));
   }
   return out;
+}
+
+double face_on_error(const model::Material& mat, const sim::SimSettings& settings) {
+  const double a = 5e-3, v = 10.0, exact = v * v / 8;
+  sim::SimSettings s = settings;
+  s.gravity = 0;
+  double worst = 0;
+  for (double gap : {9.95e-6, 9.99e-6, 1e-5, 1.001e-5, 1.98e-5, 2e-5, 3.3e-5}) {
+    sim::Lane lane(mat, s, 1, sim::AnvilDefinition::none());
+    for (int k = 0; k < 2; ++k) {
+      sim::InitialBody b;
+      b.shape = transformed(make_box(Vec3::Constant(a / 2)), Mat3::Identity(), Vec3(0, 0, k * (a + gap)));
+      b.velocity = Vec3(0, 0, -k * v);
+      b.fracture_energy = 1e12;  // unbreakable: the measure only
+      lane.add(b);
+    }
+    while (lane.events().empty() && lane.time() < 1e-3) lane.step(1.0);
+    if (lane.events().empty()) return 1.0;
+    const sim::ContactEvent& e = lane.events().front();
+    worst = std::max({worst, std::abs(e.specific_energy_a - exact) / exact, std::abs(e.specific_energy_b - exact) / exact});
+  }
+  return worst;
 }
 
 FollowStats totals(const std::vector<FollowStats>& v) {
@@ -125,6 +148,7 @@ FollowStats totals(const std::vector<FollowStats>& v) {
     t.created += f.created;
     t.impact += f.impact;
     t.mass_error = std::max(t.mass_error, f.mass_error);
+    t.face_on_error = std::max(t.face_on_error, f.face_on_error);
     t.steps += f.steps;
     t.cpu += f.cpu;
     t.broken_first += f.broken_first;
@@ -156,8 +180,9 @@ FollowErrors compare(const std::vector<FollowStats>& a, const std::vector<Follow
   e.rebreaks = std::abs(t.rebreaks - r.rebreaks) / std::max(4.0, 1.0 * r.rebreaks);
   e.kinetic = rel(t.kinetic_end, r.kinetic_end);
   e.created = t.created / t.impact;
+  e.face_on = t.face_on_error;
   e.normalised = std::max({e.psd / kTolPsdPoints, e.events / kTolSecondaryEvents, e.energy / kTolSecondaryEnergy,
-                           e.rebreaks / kTolRebreaks, e.kinetic / kTolKinetic, e.created / kTolCreated});
+                           e.rebreaks / kTolRebreaks, e.kinetic / kTolKinetic, e.created / kTolCreated, e.face_on / kTolFaceOn});
   return e;
 }
 

@@ -56,7 +56,17 @@ inline constexpr double kTolSecondaryEnergy = 0.10;  ///< their total energy, re
 inline constexpr double kTolRebreaks = 0.25;         ///< re-breakages, relative to max(reference, 4)
 inline constexpr double kTolKinetic = 0.05;          ///< kinetic energy at the end, relative
 inline constexpr double kTolCreated = 1e-3;          ///< energy created / impact energy (the hard cases' solver bound)
+/// A face-on head-on first contact against its closed form (face_on_error): 1 %, relative.
+inline constexpr double kTolFaceOn = 0.01;
 }  // namespace followup_tolerance
+
+/// Closed-form check of a setting's first contacts (the study's metrics are statistical and do
+/// not see a bias of the first impacts): two 5 mm cubes of `mat`, face on, head on at 10 m/s,
+/// started at seven gaps from 9.95 to 33 um, so that the first contact step lands at different
+/// depths (tests/sim/test_closed_forms.cpp); gravity off, no anvil. Returns the largest relative
+/// error of either cube's event energy against v^2/8 (J/kg: equal masses, m_eff = m/2 at the
+/// centre of the face); 1 when a run records no event.
+double face_on_error(const model::Material& mat, const sim::SimSettings& settings);
 
 /// Statistics of the follow-up drops of one material (or, from totals(), of all).
 struct FollowStats {
@@ -70,7 +80,8 @@ struct FollowStats {
   double mass_error = 0;                            ///< largest relative mass error
   double wall = 0, cpu = 0;                         ///< (unit: s)
   std::uint64_t steps = 0;
-  int broken_first = 0;  ///< particles broken at their first impact
+  int broken_first = 0;      ///< particles broken at their first impact
+  double face_on_error = 0;  ///< face_on_error() of the material with these settings (relative)
 };
 
 struct FollowConfig {
@@ -89,13 +100,15 @@ struct FollowErrors {
   /// do not pair up (other counts).
   double events_noise = 0, energy_noise = 0;
   double created = 0;     ///< energy created / impact energy
+  double face_on = 0;     ///< the setting's face_on_error, the largest over the materials (relative)
   double normalised = 0;  ///< max of each error over its tolerance
 };
 
 /// The grid of `breaksim study --followup`: the defaults, then one setting varied at a time.
 std::vector<FollowConfig> default_followup_grid();
-/// The reference of the follow-up: `s` with a ten times smaller step bound (max_motion_fraction and
-/// max_time_step / 10), the anvil at full speed and no refined gaps (the stricter choice of each).
+/// The reference of the follow-up: `s` with a ten times smaller step bound (max_motion_fraction,
+/// max_time_step and max_free_time_step / 10), the anvil at full speed and no refined gaps (the
+/// stricter choice of each).
 sim::SimSettings followup_reference(const sim::SimSettings& s);
 /// The reference with its step cap 3 % smaller: a different sequence of steps of the same
 /// accuracy. Its distance to the reference is the noise floor of the follow-up metrics (the

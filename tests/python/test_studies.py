@@ -57,6 +57,8 @@ def test_followup_study_reports_errors_with_their_noise():
     for k in ("secondary_events_error", "secondary_events_noise", "secondary_energy_error", "secondary_energy_noise"):
         assert np.all(t[k] >= 0), k
     assert np.all(t["mass_error_relative"] < 1e-12)
+    # The closed-form face-on check of each setting: the patch centre is exact at both caps.
+    assert np.all(t["face_on_error"] < 1e-6)
 
 
 def test_drop_psd_is_the_clis(tmp_path):

@@ -128,6 +128,22 @@ TEST(SettingsStudy, FollowupNoiseIsThePairedSpreadOverTheDrops) {
   EXPECT_EQ(compare({r}, {r}).events_noise, 0.0);
 }
 
+TEST(SettingsStudy, FaceOnClosedFormSeparatesTheEventPoints) {
+  // The patch centre gives v^2/8 at every start gap (the closed-form test's 1e-6); the
+  // impulse-weighted point of the rule before is low where the first step lands at zero depth.
+  const model::Material mat = scene::load_material("copper_ore");
+  sim::SimSettings s;
+  EXPECT_LT(face_on_error(mat, s), 1e-6);
+  s.event_point = sim::EventPoint::Impulse;
+  const double impulse = face_on_error(mat, s);
+  EXPECT_GT(impulse, followup_tolerance::kTolFaceOn);
+  // In the study it is an error like the others: over its tolerance it dominates.
+  FollowStats a;
+  a.impact = 1.0;
+  a.face_on_error = impulse;
+  EXPECT_NEAR(compare({a}, {a}).normalised, impulse / followup_tolerance::kTolFaceOn, 1e-12);
+}
+
 TEST(SettingsStudy, EvaluateIsIndependentOfThreadsAndConservesMass) {
   const std::vector<model::Material> mats{scene::load_material("copper_ore")};
   Config two{"default", sim::SimSettings{}, 2}, one{"threads=1", sim::SimSettings{}, 1};
