@@ -79,19 +79,19 @@ inline constexpr std::array<EnumName<StepBound>, 2> kStepBoundNames{
 struct SimSettings {
   // --- time stepping
   /// Largest time step while a pair of bodies (or a body and the anvil) can meet within it
-  /// (unit: s). 2 us since 2026-12-18: in the follow-up study of 2026-12-17 (64 drops per
-  /// material, a 0.1 us reference) 2 us was within every tolerance and on the Pareto front
-  /// (normalised 0.78), 1 us was not (1.03: 25.8 % fewer secondary events), both within the
-  /// noise floor's 1.00; the fifth pass measures it again (docs/simulation.md). The contact
-  /// patch's centre (event_point) keeps a face-on first contact exact at either cap.
+  /// (unit: s). 2 us again since the fifth pass (2026-12-17): in the follow-up study (64 drops per
+  /// material) the defaults are within every tolerance (normalised 0.81: 8.1 % less energy in the
+  /// secondary events than the 0.2 us reference, tolerance 10 %) and on the Pareto front; 1 us is
+  /// 0.58 at 1.3x the CPU, 5 us out of tolerance (12.7 %) (docs/simulation.md, "Fifth pass"). The
+  /// contact patch's centre (event_point) keeps a face-on first contact exact at either cap.
   double max_time_step = 2e-6;
-  /// Largest time step while no pair of bodies (nor a body and the anvil) can meet within it:
-  /// the whole lane in free flight or asleep (unit: s, >= max_time_step). A step of this length
-  /// ends at most touching (its gap over a bound on its closing speed), and a spinning body
-  /// turns at most 2 x max_motion_fraction rad in it; once a pair can meet within the step,
-  /// max_time_step caps it. Setting it to max_time_step gives the rule before 2026-12-18 (every
-  /// step capped, bit for bit). Bodies flying between two contacts (a fragment thrown up, a
-  /// particle's flight after its rebound) no longer hold the lane at max_time_step.
+  /// Largest time step while no active body is in contact and no pair of bodies (nor a body
+  /// and the anvil) can come within 2.5 x max_time_step of approach of touching in it: a lane in
+  /// free flight or asleep (unit: s, >= max_time_step). A spinning body turns at most 2 x
+  /// max_motion_fraction rad per such step. Setting it to max_time_step gives the rule before the
+  /// fifth pass (every step capped, bit for bit). Bodies flying between two contacts (fragments
+  /// thrown up, a particle's flight after its rebound) no longer hold the lane at max_time_step;
+  /// in the follow-up study it changes no measured physics (docs/simulation.md, "Fifth pass").
   double max_free_time_step = 50e-6;
   /// Smallest time step; a step needing less ends the run with an error (unit: s).
   double min_time_step = 1e-9;

@@ -230,7 +230,7 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // Then (review) the anvil's whole top face as the patch's other side (a tilted normal put its
   // corners apart, was 0x6d092af2134c89a8) and the breakage's point carried to the pose after
   // the step.
-  // 2026-12-18 (fifth pass): free-flight steps (max_free_time_step) and the 2 us cap; with the
+  // 2026-12-17 (fifth pass): free-flight steps (max_free_time_step) and the 2 us cap; with the
   // free step off and the 1 us cap the previous value 0x84e3d715d670be94 comes out (below).
   EXPECT_EQ(a.state_hash, 0x59e02a6167350eecULL) << std::hex << a.state_hash;
 }
