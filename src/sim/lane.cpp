@@ -632,7 +632,9 @@ struct Lane::Impl {
       if (tc.b >= 0) touching[static_cast<size_t>(tc.b)] = 1;
     }
     // Replacement, in event order, once every event of the step is recorded.
-    for (const Breakage& x : record_new_loadings(now)) break_body(*x.body, x.p, x.n, x.vn, x.inv_m, x.t10);
+    const std::vector<Breakage> broke = record_new_loadings(now);
+    for (const Breakage& x : broke) break_body(*x.body, x.p, x.n, x.vn, x.inv_m, x.t10);
+    broke_last_step = !broke.empty();  // in_contact below still names the parents
     in_contact.clear();
     for (const auto& [key, tc] : now) in_contact[key] = true;
   }
@@ -828,6 +830,7 @@ struct Lane::Impl {
     const double u = v.length() + 0.5 * size * w.length();
     return u > 0 ? s.max_motion_fraction * size / u : INFINITY;
   }
+  bool broke_last_step = false;  // a body was replaced at the last step: its fragments touch
   bool active_contact() {
     for (const auto& entry : in_contact) {
       for (int id : {entry.first.first, entry.first.second}) {
@@ -842,7 +845,10 @@ struct Lane::Impl {
     const double H = std::min(max_dt, std::max(s.max_free_time_step, s.max_time_step));
     // While any active body is in contact (Bullet's manifold held points at the last step, even
     // if it is separating now) the whole step is capped: those contacts are solved in it.
-    double dt = H > cap && active_contact() ? cap : H;
+    double dt = H > cap && (broke_last_step || active_contact()) ? cap : H;
+    // How far ahead a pair must be unable to reach for a free step to ignore it: the step and
+    // the 2.5 caps of approach kept after it.
+    const double ahead = H > cap ? H + kFreeApproachCaps * cap : H;
     const double f = s.max_motion_fraction;
     const double g_dv = s.gravity * units::kAcceleration * H;  // speed gravity adds in the longest step
     items.clear();
@@ -872,12 +878,12 @@ struct Lane::Impl {
         // Over the anvil's top face for the whole step (its box cannot be reached from a side):
         // only the downward speed of the lowest point closes the gap, at most the centroid's
         // downward speed (gravity's share in the step included) plus the spin at the radius.
-        const double h = units::length_to_sim(L_anvil), reach_full = b->radius + U * H;
+        const double h = units::length_to_sim(L_anvil), reach_full = b->radius + U * ahead;
         if (std::abs(it.c.x()) + reach_full < h && std::abs(it.c.y()) + reach_full < h) {
           U = std::max(0.0, -it.v.z()) + g_dv + it.w.length() * b->radius;
         }
       }
-      if (anvil_mass == 0.0 && it.c.z() - b->radius > U * H) continue;  // cannot reach the anvil in a step
+      if (anvil_mass == 0.0 && it.c.z() - b->radius > U * ahead) continue;  // cannot reach the anvil in a step
       const double a = f * units::length_to_sim(b->size);
       // cannot limit the step, whatever its gap (the bound below at a zero gap)
       if (!(U > 0) || !(std::min(cap, std::max(a / U, it.own)) < dt)) continue;
@@ -898,13 +904,14 @@ struct Lane::Impl {
     // cap (its sphere gap exceeds its closing-rate bound times the cap), so once the step is at
     // most the cap the farther pairs cannot lower it.
     pair_steps(cap, cap, H, dt);
-    if (dt > cap) pair_steps(H, cap, H, dt);
+    if (dt > cap) pair_steps(ahead, cap, H, dt);
     return dt;
   }
   void pair_steps(double horizon, double cap, double H, double& dt) {
     const double f = s.max_motion_fraction;
+    const double g_free = H > cap ? s.gravity * units::kAcceleration * H : 0.0;  // toward a sleeping body
     for (Item& it : items) {
-      const double reach = it.b->radius + it.speed * horizon;
+      const double reach = it.b->radius + (it.speed + g_free) * horizon;
       it.lo = it.c.x() - reach;
       it.hi = it.c.x() + reach;
     }
@@ -916,7 +923,9 @@ struct Lane::Impl {
         const Item& B = items[j];
         if (!A.active && !B.active) continue;
         const btVector3 dc = A.c - B.c;
-        const double reach = (A.speed + B.speed) * horizon;
+        // A sleeping body does not fall: an active one closes on it by gravity too (free steps).
+        const double g_rel = H > cap && A.active != B.active ? s.gravity * units::kAcceleration * H : 0.0;
+        const double reach = (A.speed + B.speed + g_rel) * horizon;
         const double rr = A.b->radius + B.b->radius + reach;
         if (std::abs(dc.y()) > rr || std::abs(dc.z()) > rr) continue;  // cheap box test first
         const double sphere_gap = dc.length() - A.b->radius - B.b->radius;
@@ -937,7 +946,7 @@ struct Lane::Impl {
           const double U = closing_rate(cap, g, a);
           const double contact = U > 0 ? std::min(cap, std::max((g + a) / U, own)) : INFINITY;
           if (!(H > cap)) return contact;
-          const double UH = closing_rate(H, g, 0.0);  // the earliest the pair can touch: g / UH
+          const double UH = closing_rate(H, g, 0.0) + g_rel;  // the earliest the pair can touch: g / UH
           return UH > 0 ? std::max(g / UH - kFreeApproachCaps * cap, contact) : INFINITY;
         };
         // The step does not decrease with g ((g + a) / U and g / UH grow with it: each term of U
@@ -988,7 +997,9 @@ struct Lane::Impl {
       const double v = b->rb->getLinearVelocity().length() / units::kVelocity;
       const double w = b->rb->getAngularVelocity().length();
       if (touches(*b) && v < s.rest_linear_speed && w < s.rest_angular_speed) {
-        b->rest_time += dt;
+        // Counted at most the cap per step: one long free step that ends at a contact does not
+        // put the body to sleep on its first slow sample.
+        b->rest_time += std::min(dt, s.max_time_step);
         if (b->rest_time >= s.rest_time) {
           b->rb->setLinearVelocity(btVector3(0, 0, 0));
           b->rb->setAngularVelocity(btVector3(0, 0, 0));

@@ -58,7 +58,7 @@ std::vector<SettingField> make_fields() {
   real("max_time_step", "max_time_step_s", &SimSettings::max_time_step, D::Time, "s", 0, true, 1e-3, false,
        "must be in (0, 1 ms]", "largest time step");
   real("max_free_time_step", "max_free_time_step_s", &SimSettings::max_free_time_step, D::Time, "s", 0, true, 1e-3, false,
-       "must be in [max_time_step, 1 ms]", "largest time step while no pair can meet within it");
+       "must be in (0, 1 ms] (at most max_time_step: no free steps)", "largest time step while no pair can meet within it");
   real("min_time_step", "min_time_step_s", &SimSettings::min_time_step, D::Time, "s", 1e-13, false, inf, false,
        "must be in [1e-13 s, max_time_step]: a smaller step never ends a run",
        "smallest time step; a step needing less ends the run with an error");
@@ -169,7 +169,6 @@ void validate_settings(const SimSettings& s, const std::string& where) {
     }
   }
   if (s.min_time_step > s.max_time_step) bad(*find_setting("min_time_step"), find_setting("min_time_step")->range);
-  if (s.max_free_time_step < s.max_time_step) bad(*find_setting("max_free_time_step"), find_setting("max_free_time_step")->range);
   fragmenter::validate_settings(fragmenter_settings(s), where, "fragmenter.");
 }
 

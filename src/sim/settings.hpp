@@ -87,9 +87,10 @@ struct SimSettings {
   double max_time_step = 2e-6;
   /// Largest time step while no active body is in contact and no pair of bodies (nor a body
   /// and the anvil) can come within 2.5 x max_time_step of approach of touching in it: a lane in
-  /// free flight or asleep (unit: s, >= max_time_step). A spinning body turns at most 2 x
-  /// max_motion_fraction rad per such step. Setting it to max_time_step gives the rule before the
-  /// fifth pass (every step capped, bit for bit). Bodies flying between two contacts (fragments
+  /// free flight or asleep (unit: s). A spinning body turns at most 2 x max_motion_fraction rad
+  /// per such step; the step after a breakage is capped. At most max_time_step (for example
+  /// equal to it) gives the rule before the fifth pass (every step capped, bit for bit).
+  /// StepBound::OwnSize ignores it. Bodies flying between two contacts (fragments
   /// thrown up, a particle's flight after its rebound) no longer hold the lane at max_time_step;
   /// in the follow-up study it changes no measured physics (docs/simulation.md, "Fifth pass").
   double max_free_time_step = 50e-6;

@@ -119,7 +119,7 @@ double face_on_error(const model::Material& mat, const sim::SimSettings& setting
   sim::SimSettings s = settings;
   s.gravity = 0;
   double worst = 0;
-  for (double gap : {9.95e-6, 9.99e-6, 1e-5, 1.001e-5, 1.98e-5, 2e-5, 3.3e-5}) {
+  for (double gap : {9.95e-6, 9.99e-6, 1e-5, 1.001e-5, 1.98e-5, 2e-5, 3.3e-5, 3e-4, 1e-3}) {
     sim::Lane lane(mat, s, 1, sim::AnvilDefinition::none());
     for (int k = 0; k < 2; ++k) {
       sim::InitialBody b;
@@ -214,6 +214,7 @@ Config reference_config() {
   Config ref{"reference (steps / 10)", sim::SimSettings{}, 2};
   ref.settings.max_motion_fraction /= 10;
   ref.settings.max_time_step /= 10;
+  ref.settings.max_free_time_step /= 10;
   return ref;
 }
 

@@ -62,8 +62,9 @@ inline constexpr double kTolFaceOn = 0.01;
 
 /// Closed-form check of a setting's first contacts (the study's metrics are statistical and do
 /// not see a bias of the first impacts): two 5 mm cubes of `mat`, face on, head on at 10 m/s,
-/// started at seven gaps from 9.95 to 33 um, so that the first contact step lands at different
-/// depths (tests/sim/test_closed_forms.cpp); gravity off, no anvil. Returns the largest relative
+/// started at nine gaps from 9.95 um to 1 mm, so that the first contact step lands at different
+/// depths (tests/sim/test_closed_forms.cpp), the last two after free-flight steps; gravity off,
+/// no anvil. Returns the largest relative
 /// error of either cube's event energy against v^2/8 (J/kg: equal masses, m_eff = m/2 at the
 /// centre of the face); 1 when a run records no event.
 double face_on_error(const model::Material& mat, const sim::SimSettings& settings);

@@ -35,7 +35,7 @@ TEST(ClosedForms, FreeFall) {
   while (t < 0.01 - 1e-15) t += lane.step(0.01 - t);
   const double z = lane.bodies()[0].position.z();
   // Free flight (nothing to meet): steps of max_free_time_step. Semi-implicit Euler: z = z0 -
-  // g t^2/2 - g t dt/2 with a fixed dt (2.5 um here); the velocity is exact.
+  // g t^2/2 - g t dt/2 with a fixed dt (an offset of 2.5 um here); the velocity is exact.
   EXPECT_EQ(lane.steps(), static_cast<std::uint64_t>(std::ceil(0.01 / s.max_free_time_step - 1e-9)));
   const double exact = 0.1 - 0.5 * 9.81 * t * t;
   EXPECT_NEAR(z, exact - 0.5 * 9.81 * t * s.max_free_time_step, 1e-3 * 9.81 * t * s.max_free_time_step);
@@ -51,7 +51,7 @@ TEST(ClosedForms, FaceOnDropAbsorbsHalfVSquared) {
     ASSERT_FALSE(lane.events().empty());
     const ContactEvent& e = lane.events().front();
     // The approach speed includes g over the 10 um gap: v^2 + 2 g h, up to the velocity one
-    // step of gravity adds (g dt, dt <= 2 us, the cap 1 us): |dE| <= v g dt.
+    // step of gravity adds (g dt, dt <= 2 us, the cap): |dE| <= v g dt.
     const double vi2 = v * v + 2 * 9.81 * 1e-5;
     EXPECT_NEAR(e.specific_energy_a, vi2 / 2, 1e-9 * vi2 + v * 9.81 * 2e-6) << "v = " << v;
     EXPECT_EQ(e.body_b, -1);
@@ -174,7 +174,11 @@ TEST(ClosedForms, RestingContactIsNotANewEventEveryStep) {
   lane.add(cube_at(Vec3(0, 0, kA / 2 + 1e-6), Vec3(0, 0, -0.02)));
   unsigned contact_steps = 0;
   while (lane.time() < 10e-3) {
-    lane.step(1.0);
+    const bool touching = lane.bodies_in_contact() > 0 && !lane.all_asleep();
+    const double dt = lane.step(1.0);
+    if (touching) {
+      EXPECT_LE(dt, s.max_time_step) << "a step in contact longer than the cap at t = " << lane.time();
+    }
     contact_steps += lane.bodies_in_contact() > 0;
   }
   // The landing and its bounces (0.02 m/s halving each time down to the 1 mm/s restitution

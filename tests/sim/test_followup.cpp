@@ -176,7 +176,15 @@ TEST(Followup, ApproachingPairsStillMeetAtTheClosedFormEnergy) {
   lane.add(cube(a, Vec3(0, 0, a + 2e-3), Vec3(0, 0, -v)));
   const double first = lane.step(1.0);
   EXPECT_EQ(first, s.max_free_time_step);  // 2 mm away: nothing within reach of one step
-  while (lane.events().empty() && lane.time() < 1e-3) lane.step(1.0);
+  // Every free step (longer than the cap) ends at least 2.5 caps of approach before touching.
+  auto gap = [&] { return lane.bodies()[1].position.z() - lane.bodies()[0].position.z() - a; };
+  EXPECT_GE(gap(), 2.5 * s.max_time_step * v);
+  while (lane.events().empty() && lane.time() < 1e-3) {
+    const double dt = lane.step(1.0);
+    if (dt > s.max_time_step) {
+      EXPECT_GE(gap(), 2.5 * s.max_time_step * v * (1 - 1e-9)) << "t = " << lane.time();
+    }
+  }
   ASSERT_EQ(lane.events().size(), 1u);
   EXPECT_NEAR(lane.events()[0].specific_energy_a, v * v / 8, 1e-6 * v * v);
   EXPECT_NEAR(lane.events()[0].specific_energy_b, v * v / 8, 1e-6 * v * v);

@@ -45,6 +45,26 @@ TEST(HardCases, TinyFragmentAt60MetresPerSecondDoesNotTunnel) {
   }
 }
 
+// Bodies in contact keep the cap even when no bound on their closing rate would hold them:
+// two cubes at rest, face to face, without gravity (U = 0); at rest they fall asleep only after
+// rest_time in capped steps. Not in contact, the same pair 1 mm apart takes the free step.
+TEST(HardCases, BodiesAtRestInContactKeepTheCap) {
+  for (double gap : {0.0, 1e-3}) {
+    SimSettings s;
+    s.gravity = 0;
+    Lane lane(copper(), s, 11, AnvilDefinition::none());
+    lane.add(box_body(Vec3::Constant(2.5e-3), Vec3::Zero(), Vec3::Zero(), 1e9));
+    lane.add(box_body(Vec3::Constant(2.5e-3), Vec3(0, 0, 5e-3 + gap), Vec3::Zero(), 1e9));
+    lane.step(1.0);  // the contact is found in this step
+    if (gap == 0) {
+      ASSERT_GT(lane.bodies_in_contact(), 0);
+      for (int k = 0; k < 5; ++k) EXPECT_EQ(lane.step(1.0), s.max_time_step) << "step " << k;
+    } else {
+      EXPECT_EQ(lane.step(1.0), s.max_free_time_step);
+    }
+  }
+}
+
 // A particle that breaks on its first contact: its fragments are spawned in face contact.
 TEST(HardCases, SpawnedSiblingsCreateNoEnergy) {
   for (SpawnVelocity mode : {SpawnVelocity::PostLoading, SpawnVelocity::PreImpact}) {
