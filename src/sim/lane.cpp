@@ -924,7 +924,7 @@ struct Lane::Impl {
         if (!A.active && !B.active) continue;
         const btVector3 dc = A.c - B.c;
         // A sleeping body does not fall: an active one closes on it by gravity too (free steps).
-        const double g_rel = H > cap && A.active != B.active ? s.gravity * units::kAcceleration * H : 0.0;
+        const double g_rel = A.active != B.active ? g_free : 0.0;
         const double reach = (A.speed + B.speed + g_rel) * horizon;
         const double rr = A.b->radius + B.b->radius + reach;
         if (std::abs(dc.y()) > rr || std::abs(dc.z()) > rr) continue;  // cheap box test first

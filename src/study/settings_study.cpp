@@ -209,13 +209,19 @@ std::vector<Config> default_grid() {
   return grid;
 }
 
+namespace {
+// `s` with every step bound ten times smaller: the motion fraction, the cap and the free step.
+sim::SimSettings steps_over_ten(sim::SimSettings s) {
+  s.max_motion_fraction /= 10;
+  s.max_time_step /= 10;
+  s.max_free_time_step /= 10;
+  return s;
+}
+}  // namespace
+
 Config reference_config() {
   // Reference for the rebound: ten times smaller steps.
-  Config ref{"reference (steps / 10)", sim::SimSettings{}, 2};
-  ref.settings.max_motion_fraction /= 10;
-  ref.settings.max_time_step /= 10;
-  ref.settings.max_free_time_step /= 10;
-  return ref;
+  return {"reference (steps / 10)", steps_over_ten(sim::SimSettings{}), 2};
 }
 
 std::vector<FollowConfig> default_followup_grid() {
@@ -253,10 +259,7 @@ std::vector<FollowConfig> default_followup_grid() {
 }
 
 sim::SimSettings followup_reference(const sim::SimSettings& s) {
-  sim::SimSettings rs = s;
-  rs.max_motion_fraction /= 10;
-  rs.max_time_step /= 10;
-  rs.max_free_time_step /= 10;
+  sim::SimSettings rs = steps_over_ten(s);
   // The reference takes the stricter of each step-bound choice: the anvil closes a body's gap
   // at its full speed (not only its downward speed) and no gap is refined beyond the bounding
   // spheres and the separation cache, so no setting under study is its own reference.
