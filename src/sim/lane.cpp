@@ -689,34 +689,55 @@ struct Lane::Impl {
     const double d = r.depth + m0 + m1;
     return d > 0 ? d : -1.0;
   }
-  // True when the narrowphase of this pair could add no contact point: its manifold is empty
-  // and a lower bound on its raw-hull distance exceeds the contact breaking threshold (Bullet
-  // adds a point only below that distance). The bound is refreshed (bounding spheres, then
-  // GJK) when the motion since the last refresh has used it up.
+  // True when the narrowphase of this pair can be skipped. Without band skipping: its manifold
+  // is empty and a lower bound on its raw-hull distance exceeds the contact breaking threshold
+  // (Bullet adds a point only below that distance), so the narrowphase could add no point. With
+  // it (skip_band_pairs): no point of its manifold reached the solver and the bound is positive:
+  // the narrowphase could add only points at a positive distance, which the solver ignores (the
+  // contact processing threshold is 0), and the points it holds are such points. The bound is
+  // refreshed when the motion since the last refresh has used it up: bounding spheres, then
+  // (band skipping) the projections on a separating axis (the pair's last one, or its
+  // manifold's normal) or the lowest vertex above a fixed anvil, then GJK.
   bool separated(btBroadphasePair& pair, const btCollisionObject* o0, const btCollisionObject* o1) {
     manifold_scratch.resizeNoInitialize(0);
     pair.m_algorithm->getAllContactManifolds(manifold_scratch);
-    if (manifold_scratch.size() != 1) return false;  // not created yet: let Bullet create it first
-    const btPersistentManifold* m = manifold_scratch[0];
-    const Body* A = static_cast<const Body*>(o0->getUserPointer());
-    const Body* B = static_cast<const Body*>(o1->getUserPointer());
+    const bool band = s.skip_band_pairs;
+    // Without band skipping, a pair's manifold is created by Bullet first (as before).
+    if (manifold_scratch.size() > 1 || (manifold_scratch.size() == 0 && !band)) return false;
+    const btPersistentManifold* m = manifold_scratch.size() == 1 ? manifold_scratch[0] : nullptr;
+    Body* A = static_cast<Body*>(o0->getUserPointer());
+    Body* B = static_cast<Body*>(o1->getUserPointer());
     if ((!A || !B) && anvil_mass > 0) return false;  // a moving anvil: no bound
     // The broadphase pair keeps a pointer to its entry (its user data, moved with the pair;
     // entries are never erased and unordered_map keeps them in place), found once per pair.
     auto*& slot = reinterpret_cast<PairBound*&>(pair.m_internalInfo1);
     if (!slot) slot = &pair_bounds[pair_key(A ? A->id : -1, B ? B->id : -1)];
     PairBound& e = *slot;
-    if (m->getNumContacts() > 0) {
-      e.distance = -1.0;
-      return false;
+    if (m && m->getNumContacts() > 0) {
+      bool solved = !band;
+      for (int k = 0; k < m->getNumContacts() && !solved; ++k)
+        solved = m->getContactPoint(k).getDistance() <= m->getContactProcessingThreshold();
+      if (solved) {
+        e.distance = -1.0;
+        return false;
+      }
     }
     const Side a = side(o0), b = side(o1);
-    const double need = m->getContactBreakingThreshold() * (1 + 1e-6) + 1e-9 * (a.radius + b.radius);
+    const double rounding = band ? 1e-6 : 1e-9;
+    const double need = (band ? 0.0 : m->getContactBreakingThreshold() * (1 + 1e-6)) + rounding * (a.radius + b.radius);
     if (bound_now(e, a, b) > need) return true;
     double d = A && B ? (a.c - b.c).length() - a.radius - b.radius : -1.0;
+    if (!(d > need) && band) d = std::max(d, cheap_gap(A, B, m, e));
     if (!(d > need)) {
-      d = gjk_distance(o0, o1);
+      btVector3 n;
+      d = gjk_distance(o0, o1, &n);
       ++timing.pairs_probed;
+      if (band && A && B && d > 0 && n.length2() > 0) {
+        // GJK's normal points from o1's closest point toward o0's; the axis runs from the body
+        // with the smaller id toward the other.
+        n.normalize();
+        e.axis = A->id < B->id ? -n : n;
+      }
     }
     e.distance = d;
     e.ca = a.c;
@@ -724,6 +745,30 @@ struct Lane::Impl {
     e.turned_a = a.turned;
     e.turned_b = b.turned;
     return d > need;
+  }
+  // A lower bound on the raw-hull distance of a pair without GJK (sim units; -1 when none):
+  // for two bodies the gap of their projections on the pair's last separating axis, or else on
+  // the normal of a point of its manifold; for a body and the fixed anvil (which fills z <= 0)
+  // the height of the body's lowest hull vertex.
+  double cheap_gap(const Body* A, const Body* B, const btPersistentManifold* m, PairBound& e) const {
+    if (!A || !B) {
+      const Body* b = A ? A : B;
+      const btTransform& tf = b->rb->getWorldTransform();
+      const btVector3 down = tf.getBasis().transpose() * btVector3(0, 0, -1);
+      const btVector3* pts = b->shape->getUnscaledPoints();
+      double reach_down = -INFINITY;
+      for (int k = 0; k < b->shape->getNumPoints(); ++k) reach_down = std::max(reach_down, pts[k].dot(down));
+      return tf.getOrigin().z() - reach_down;
+    }
+    const Body* lo = A->id < B->id ? A : B;
+    const Body* hi = lo == A ? B : A;
+    if (e.axis.isZero() && m && m->getNumContacts() > 0) {
+      // m_normalWorldOnB points from body 1 toward body 0 of the manifold.
+      const btVector3 n = m->getContactPoint(0).m_normalWorldOnB;
+      if (n.length2() > 0) e.axis = (m->getBody0() == lo->rb.get() ? -n : n).normalized();
+    }
+    if (e.axis.isZero()) return -1.0;
+    return axis_gap(*lo, *hi, e.axis);
   }
   // Bullet's default near callback with the separation bound in front of the narrowphase.
   static void near_callback(btBroadphasePair& pair, btCollisionDispatcher& d, const btDispatcherInfo& info) {
@@ -823,6 +868,9 @@ struct Lane::Impl {
     btVector3 c, v, w;
     double lo, hi, speed, own;
     bool active;
+    // For the exact pair filter of pair_steps: the speed bound relative to the lane's mean
+    // velocity, |v - v_mean| + |w| r, and f x the body's size (sim units).
+    double rel = 0.0, fa = 0.0;
   };
   std::vector<Item> items;  // reused between steps
   double own_step(const Body& b, const btVector3& v, const btVector3& w) const {
@@ -870,6 +918,7 @@ struct Lane::Impl {
         const double wl = it.w.length();
         if (wl > 0) dt = std::min(dt, std::max(cap, 2 * f / wl));
       }
+      it.fa = f * units::length_to_sim(b->size);
       items.push_back(it);
       if (!it.active || !anvil) continue;
       // The anvil fills z <= 0 (top face at z = 0): the lowest hull vertex's height bounds the gap.
@@ -910,10 +959,14 @@ struct Lane::Impl {
   void pair_steps(double horizon, double cap, double H, double& dt) {
     const double f = s.max_motion_fraction;
     const double g_free = H > cap ? s.gravity * units::kAcceleration * H : 0.0;  // toward a sleeping body
+    btVector3 v_mean(0, 0, 0);
+    for (const Item& it : items) v_mean += it.v;
+    if (!items.empty()) v_mean /= static_cast<double>(items.size());
     for (Item& it : items) {
       const double reach = it.b->radius + (it.speed + g_free) * horizon;
       it.lo = it.c.x() - reach;
       it.hi = it.c.x() + reach;
+      it.rel = (it.v - v_mean).length() + it.w.length() * it.b->radius;
     }
     std::sort(items.begin(), items.end(),
               [](const Item& p, const Item& q) { return p.lo < q.lo || (p.lo == q.lo && p.b->id < q.b->id); });
@@ -922,6 +975,10 @@ struct Lane::Impl {
       for (size_t j = i + 1; j < items.size() && items[j].lo <= A.hi; ++j) {
         const Item& B = items[j];
         if (!A.active && !B.active) continue;
+        // Exact filter, once the step is at most the cap: the pair's step is at least
+        // min(cap, a / U) with U <= |v_A - v_B| + |w_A| r_A + |w_B| r_B <= rel_A + rel_B, so a
+        // pair with a >= dt (rel_A + rel_B) cannot lower dt (a small factor covers rounding).
+        if (dt <= cap && std::min(A.fa, B.fa) >= dt * (A.rel + B.rel) * (1 + 1e-9)) continue;
         const btVector3 dc = A.c - B.c;
         // A sleeping body does not fall: an active one closes on it by gravity too (free steps).
         const double g_rel = A.active != B.active ? g_free : 0.0;

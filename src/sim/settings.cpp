@@ -66,6 +66,8 @@ std::vector<SettingField> make_fields() {
        "must be in (0, 0.5]", "largest motion per step, fraction of a body's size");
   choice("step_bound", choice_of<&SimSettings::step_bound, kStepBoundNames>(), "what the step bound is measured against");
   flag("skip_separated_pairs", &SimSettings::skip_separated_pairs, "skip the narrowphase of pairs proven apart");
+  flag("skip_band_pairs", &SimSettings::skip_band_pairs,
+       "also skip pairs proven apart inside Bullet's contact breaking band (their points never reach the solver)");
   flag("refine_gaps", &SimSettings::refine_gaps,
        "bound the gap of a nearly touching pair along a separating axis (GJK) instead of its bounding spheres");
   flag("anvil_normal_approach", &SimSettings::anvil_normal_approach,

@@ -116,6 +116,14 @@ struct SimSettings {
   /// minus the relative motion since) exceeds Bullet's contact breaking threshold skip the
   /// narrowphase: it could add no contact point (results identical, measured).
   bool skip_separated_pairs = true;
+  /// With skip_separated_pairs, also skip the narrowphase of a pair inside Bullet's contact
+  /// breaking band: none of its manifold's points reached the solver and a lower bound on its
+  /// hull distance (the cached bound, its bounding spheres, its projections on a separating
+  /// axis, GJK) is positive. Bullet would add only points at a positive distance, which the
+  /// solver ignores (contact processing threshold 0): the solved contacts are the same, but the
+  /// manifolds keep such points unrefreshed and are created later, so the solver's order and
+  /// the state's rounding differ (off: the results of skip_separated_pairs alone, bit for bit).
+  bool skip_band_pairs = true;
   /// Solver iterations per step (dimensionless). Fewer than about 100 leave a face-on
   /// impact of a cube asymmetric (spurious spin: 50 rad/s at 10 iterations).
   int solver_iterations = 100;

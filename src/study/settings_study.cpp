@@ -248,9 +248,12 @@ std::vector<FollowConfig> default_followup_grid() {
        [](sim::SimSettings& s) { s.max_free_time_step = s.max_time_step; });
   vary("max_free_time_step=200us", [](sim::SimSettings& s) { s.max_free_time_step = 200e-6; });
   vary("event_point=impulse", [](sim::SimSettings& s) { s.event_point = sim::EventPoint::Impulse; });
-  vary("previous default (1 us cap, no free-flight steps)", [](sim::SimSettings& s) {
+  vary("skip_band_pairs=" + std::string(d.skip_band_pairs ? "false" : "true"),
+       [](sim::SimSettings& s) { s.skip_band_pairs = !s.skip_band_pairs; });
+  vary("previous default (1 us cap, no free-flight steps, narrowphase in the band)", [](sim::SimSettings& s) {
     s.max_time_step = 1e-6;
     s.max_free_time_step = 1e-6;
+    s.skip_band_pairs = false;
   });
   vary("fragment_hull_vertices=16", [](sim::SimSettings& s) { s.fragment_hull_vertices = 16; });
   vary("fragment_hull_vertices=48", [](sim::SimSettings& s) { s.fragment_hull_vertices = 48; });
@@ -261,10 +264,12 @@ std::vector<FollowConfig> default_followup_grid() {
 sim::SimSettings followup_reference(const sim::SimSettings& s) {
   sim::SimSettings rs = steps_over_ten(s);
   // The reference takes the stricter of each step-bound choice: the anvil closes a body's gap
-  // at its full speed (not only its downward speed) and no gap is refined beyond the bounding
-  // spheres and the separation cache, so no setting under study is its own reference.
+  // at its full speed (not only its downward speed), no gap is refined beyond the bounding
+  // spheres and the separation cache and no pair in the contact band skips the narrowphase,
+  // so no setting under study is its own reference.
   rs.anvil_normal_approach = false;
   rs.refine_gaps = false;
+  rs.skip_band_pairs = false;  // Bullet's narrowphase on every pair inside the contact band
   return rs;
 }
 

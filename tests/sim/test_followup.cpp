@@ -204,9 +204,10 @@ DropSpec breaking_scene(int count) {
 
 TEST(Followup, SkippingSeparatedPairsChangesNothing) {
   // The separation bound only skips narrowphase calls that could add no contact point: with
-  // the old step rule the state is bit-identical with and without it.
+  // the old step rule the state is bit-identical with and without it (band skipping off).
   DropSpec spec = breaking_scene(3);
   spec.settings.step_bound = StepBound::OwnSize;
+  spec.settings.skip_band_pairs = false;
   spec.settings.skip_separated_pairs = false;
   const DropResult plain = run_drop(spec, 2);
   spec.settings.skip_separated_pairs = true;
@@ -218,6 +219,27 @@ TEST(Followup, SkippingSeparatedPairsChangesNothing) {
   EXPECT_EQ(plain.steps, skipping.steps);
   EXPECT_EQ(plain.timing.pairs_skipped, 0u);
   EXPECT_GT(skipping.timing.pairs_skipped, skipping.timing.pairs_processed);
+}
+
+TEST(Followup, BandSkippingKeepsTheOutcomesWithFewerNarrowphaseCalls) {
+  // Band skipping leaves out the narrowphase of pairs proven apart inside Bullet's contact
+  // breaking band (points there never reach the solver): far fewer narrowphase calls, the same
+  // first-impact breakages, the mass exact and no energy created beyond the solver's bound.
+  DropSpec spec = breaking_scene(3);
+  spec.settings.skip_band_pairs = false;
+  const DropResult band_points = run_drop(spec, 2);
+  spec.settings.skip_band_pairs = true;
+  const DropResult skipping = run_drop(spec, 2);
+  ASSERT_EQ(band_points.particles.size(), skipping.particles.size());
+  int broken = 0;
+  for (size_t k = 0; k < skipping.particles.size(); ++k) {
+    EXPECT_EQ(band_points.particles[k].broken, skipping.particles[k].broken) << k;
+    broken += skipping.particles[k].broken;
+  }
+  ASSERT_GT(broken, 0);
+  EXPECT_LT(3 * skipping.timing.pairs_processed, band_points.timing.pairs_processed);
+  EXPECT_LT(skipping.max_mass_error_relative, 1e-12);
+  EXPECT_LT(skipping.kinetic_energy_created, 1e-3 * skipping.impact_energy);
 }
 
 TEST(Followup, CollectedProgenyIsTheSpawnedProgeny) {

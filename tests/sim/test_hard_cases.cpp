@@ -252,6 +252,18 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // the step.
   // 2026-12-17 (fifth pass): free-flight steps (max_free_time_step) and the 2 us cap; with the
   // free step off and the 1 us cap the previous value 0x84e3d715d670be94 comes out (below).
+  // 2026-12-18 (sixth pass): band skipping (skip_band_pairs) leaves out the narrowphase of pairs
+  // proven apart inside the contact breaking band: the solved contacts are the same, but the
+  // manifolds are created later and keep their band points unrefreshed, so the solver's order
+  // and the rounding change (with it off the previous value 0x59e02a6167350eec comes out).
+  EXPECT_EQ(a.state_hash, 0xd2fee5827a0c379aULL) << std::hex << a.state_hash;
+}
+
+TEST(Determinism, NarrowphaseInTheBandKeepsThePreviousPinnedHash) {
+  DropSpec spec = small_scene(4);
+  spec.settings.skip_band_pairs = false;
+  const DropResult a = run_drop(spec, 1);
+  EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   EXPECT_EQ(a.state_hash, 0x59e02a6167350eecULL) << std::hex << a.state_hash;
 }
 
@@ -259,6 +271,7 @@ TEST(Determinism, CappedFreeFlightAndPreviousCapKeepTheirPinnedHash) {
   DropSpec spec = small_scene(4);
   spec.settings.max_time_step = 1e-6;
   spec.settings.max_free_time_step = 1e-6;
+  spec.settings.skip_band_pairs = false;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   EXPECT_EQ(a.state_hash, 0x84e3d715d670be94ULL) << std::hex << a.state_hash;
@@ -269,6 +282,7 @@ TEST(Determinism, PreviousEventPointAndCapKeepTheirPinnedHash) {
   spec.settings.event_point = EventPoint::Impulse;
   spec.settings.max_time_step = 2e-6;
   spec.settings.max_free_time_step = 2e-6;  // every step capped, as then
+  spec.settings.skip_band_pairs = false;
   EXPECT_EQ(run_drop(spec, 2).state_hash, 0xa8a7aca66e9b79f9ULL);
 }
 
@@ -285,6 +299,7 @@ TEST(Determinism, PreviousStepBoundsKeepTheirPinnedHashes) {
   spec.settings.event_point = EventPoint::Impulse;  // and the event point and step cap of then
   spec.settings.max_time_step = 2e-6;
   spec.settings.max_free_time_step = 2e-6;
+  spec.settings.skip_band_pairs = false;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   EXPECT_EQ(a.state_hash, 0xd69f252a6ebcaf53ULL) << std::hex << a.state_hash;
@@ -303,6 +318,7 @@ TEST(Determinism, OwnSizeStepRuleReproducesThePreviousPinnedHash) {
   spec.settings.max_time_step = 2e-6;        // and the step cap of then
   spec.settings.max_free_time_step = 2e-6;
   spec.settings.event_point = EventPoint::Impulse;
+  spec.settings.skip_band_pairs = false;
   EXPECT_EQ(run_drop(spec, 2).state_hash, 0xf5788b8b79d5fb9cULL);
 }
 
