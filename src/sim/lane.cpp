@@ -157,6 +157,7 @@ struct Lane::Impl {
   LaneTiming timing;
   std::vector<Body*> by_id;  // id -> body (nullptr once broken)
   bool collect_progeny = false;
+  bool verify_skips = false;  // test aid: GJK checks every skipped narrowphase call
 
   Impl(const model::Material& m, const SimSettings& st, std::uint64_t sd, bool with_anvil, double half, double amass)
       : mat(m), s(st), seed(sd), rng(splitmix64(sd)), L_anvil(half), anvil_mass(amass) {
@@ -713,30 +714,53 @@ struct Lane::Impl {
     auto*& slot = reinterpret_cast<PairBound*&>(pair.m_internalInfo1);
     if (!slot) slot = &pair_bounds[pair_key(A ? A->id : -1, B ? B->id : -1)];
     PairBound& e = *slot;
-    if (m && m->getNumContacts() > 0) {
+    const bool has_points = m && m->getNumContacts() > 0;
+    if (has_points) {
+      // With band skipping a point counts with its distance at the current poses (as Bullet's
+      // refresh measures it: the body-fixed witness points along the stored normal), not the one
+      // it was last stored with.
       bool solved = !band;
-      for (int k = 0; k < m->getNumContacts() && !solved; ++k)
-        solved = m->getContactPoint(k).getDistance() <= m->getContactProcessingThreshold();
+      const btTransform& ta = m->getBody0()->getWorldTransform();
+      const btTransform& tb = m->getBody1()->getWorldTransform();
+      for (int k = 0; k < m->getNumContacts() && !solved; ++k) {
+        const btManifoldPoint& pt = m->getContactPoint(k);
+        solved = (ta * pt.m_localPointA - tb * pt.m_localPointB).dot(pt.m_normalWorldOnB) <= m->getContactProcessingThreshold();
+      }
       if (solved) {
         e.distance = -1.0;
         return false;
       }
     }
+    // A skipped pair's manifold is refreshed as Bullet's narrowphase would at the end of the
+    // call: its points get their current distances and those past the breaking threshold or
+    // drifted apart are dropped, so it keeps no point of an earlier contact (with its impulse)
+    // to resume with. (Refreshed only when skipped: when the narrowphase runs, Bullet adds the
+    // new points before it refreshes the old ones, and which point a full manifold gives up
+    // depends on that order.)
+    auto skip = [&] {
+      if (band && has_points) {
+        manifold_scratch[0]->refreshContactPoints(m->getBody0()->getWorldTransform(), m->getBody1()->getWorldTransform());
+      }
+      return true;
+    };
     const Side a = side(o0), b = side(o1);
     const double rounding = band ? 1e-6 : 1e-9;
     const double need = (band ? 0.0 : m->getContactBreakingThreshold() * (1 + 1e-6)) + rounding * (a.radius + b.radius);
-    if (bound_now(e, a, b) > need) return true;
+    if (bound_now(e, a, b) > need) return skip();
     double d = A && B ? (a.c - b.c).length() - a.radius - b.radius : -1.0;
     if (!(d > need) && band) d = std::max(d, cheap_gap(A, B, m, e));
     if (!(d > need)) {
       btVector3 n;
       d = gjk_distance(o0, o1, &n);
       ++timing.pairs_probed;
-      if (band && A && B && d > 0 && n.length2() > 0) {
-        // GJK's normal points from o1's closest point toward o0's; the axis runs from the body
-        // with the smaller id toward the other.
+      if (band && d > 0 && n.length2() > 0) {
+        // GJK's distance is an upper bound, tight only where it converged: the bound kept is
+        // the gap of the projections on GJK's normal (a lower bound for any axis), at most d.
+        // The normal points from o1's closest point toward o0's; the pair's axis runs from the
+        // body with the smaller id toward the other.
         n.normalize();
-        e.axis = A->id < B->id ? -n : n;
+        d = std::min(d, -reach(o1, n) - reach(o0, -n));
+        if (A && B) e.axis = A->id < B->id ? -n : n;
       }
     }
     e.distance = d;
@@ -744,7 +768,24 @@ struct Lane::Impl {
     e.cb = b.c;
     e.turned_a = a.turned;
     e.turned_b = b.turned;
-    return d > need;
+    return d > need && skip();
+  }
+  // The largest d . x over a collision object's raw hull (a body's hull, or the anvil's box
+  // with its margin inside its extents), world frame, sim units.
+  static double reach(const btCollisionObject* o, const btVector3& d) {
+    const btTransform& tf = o->getWorldTransform();
+    const btVector3 dl = tf.getBasis().transpose() * d;
+    const auto* b = static_cast<const Body*>(o->getUserPointer());
+    double m = 0;
+    if (b) {
+      const btVector3* pts = b->shape->getUnscaledPoints();
+      m = -INFINITY;
+      for (int k = 0; k < b->shape->getNumPoints(); ++k) m = std::max(m, pts[k].dot(dl));
+    } else {
+      const btVector3 h = static_cast<const btBoxShape*>(o->getCollisionShape())->getHalfExtentsWithMargin();
+      m = std::abs(dl.x()) * h.x() + std::abs(dl.y()) * h.y() + std::abs(dl.z()) * h.z();
+    }
+    return m + d.dot(tf.getOrigin());
   }
   // A lower bound on the raw-hull distance of a pair without GJK (sim units; -1 when none):
   // for two bodies the gap of their projections on the pair's last separating axis, or else on
@@ -782,6 +823,10 @@ struct Lane::Impl {
     if (!pair.m_algorithm) return;
     if (self->s.skip_separated_pairs && self->separated(pair, o0, o1)) {
       ++self->timing.pairs_skipped;
+      if (self->verify_skips) {
+        ++self->timing.skips_verified;
+        if (!(gjk_distance(o0, o1) > 0)) ++self->timing.skip_violations;
+      }
       return;
     }
     ++self->timing.pairs_processed;
@@ -1196,6 +1241,7 @@ double Lane::energy_created() const { return impl_->energy_created; }
 double Lane::replacement_energy_created() const { return impl_->replacement_created; }
 int Lane::broken_count() const { return impl_->broken; }
 const LaneTiming& Lane::timing() const { return impl_->timing; }
+void Lane::set_verify_skips(bool verify) { impl_->verify_skips = verify; }
 
 int Lane::body_count() const { return static_cast<int>(impl_->bodies.size()); }
 void Lane::set_collect_progeny(bool collect) { impl_->collect_progeny = collect; }

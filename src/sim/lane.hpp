@@ -75,6 +75,9 @@ struct LaneTiming {
   std::uint64_t pairs_probed = 0;
   /// GJK queries made by the step bound for the separating axis of a pair that could set the step (unit: count).
   std::uint64_t step_bound_probes = 0;
+  /// With Lane::set_verify_skips: skipped narrowphase calls checked by GJK, and those whose
+  /// hulls GJK found touching or overlapping (0 if every skip was sound) (unit: count).
+  std::uint64_t skips_verified = 0, skip_violations = 0;
 };
 
 /// The anvil of a lane: a box whose top face is the plane z = 0.
@@ -129,6 +132,9 @@ public:
   /// velocity field) but not built as Bullet bodies; they fly on in closed form and take part
   /// in no further contact. For runs that end at the first breakage (validation). Default off.
   void set_collect_progeny(bool collect);
+  /// Test aid: every narrowphase call the separation bound skips is checked by GJK (the hulls
+  /// must be apart); counted in timing().skips_verified and skip_violations. Slow. Default off.
+  void set_verify_skips(bool verify);
   const std::vector<ContactEvent>& events() const;
   const std::vector<FinesRecord>& fines() const;
   double fines_mass() const;    ///< (unit: kg)

@@ -221,6 +221,30 @@ TEST(Followup, SkippingSeparatedPairsChangesNothing) {
   EXPECT_GT(skipping.timing.pairs_skipped, skipping.timing.pairs_processed);
 }
 
+TEST(Followup, EverySkippedNarrowphaseCallIsOfHullsApart) {
+  // A particle breaks on the anvil at 60 m/s into 0.5 mm fragments that re-break: with and
+  // without band skipping, GJK checks every narrowphase call the separation bound skips, and
+  // finds the two hulls apart each time (band skipping skips pairs down to a zero gap).
+  for (bool band : {false, true}) {
+    SimSettings s;
+    s.spawn_velocity = SpawnVelocity::PreImpact;
+    s.d_min = 0.5e-3;
+    s.skip_band_pairs = band;
+    Lane lane(scene::load_material("copper_ore"), s, 21);
+    InitialBody b;
+    b.shape = make_box(Vec3::Constant(1.5e-3));
+    for (Vec3& v : b.shape.vertices) v += Vec3(0, 0, 1.5e-3 + 1e-5);
+    b.velocity = Vec3(0, 0, -60);
+    b.size = 3e-3;
+    lane.add(b);
+    lane.set_verify_skips(true);
+    while (lane.time() < 1e-4) lane.step(1.0);
+    EXPECT_GT(lane.broken_count(), 1) << "band " << band;
+    EXPECT_GT(lane.timing().skips_verified, 1000u) << "band " << band;
+    EXPECT_EQ(lane.timing().skip_violations, 0u) << "band " << band;
+  }
+}
+
 TEST(Followup, BandSkippingKeepsTheOutcomesWithFewerNarrowphaseCalls) {
   // Band skipping leaves out the narrowphase of pairs proven apart inside Bullet's contact
   // breaking band (points there never reach the solver): far fewer narrowphase calls, the same

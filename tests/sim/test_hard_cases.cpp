@@ -253,10 +253,11 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // 2026-12-17 (fifth pass): free-flight steps (max_free_time_step) and the 2 us cap; with the
   // free step off and the 1 us cap the previous value 0x84e3d715d670be94 comes out (below).
   // 2026-12-18 (sixth pass): band skipping (skip_band_pairs) leaves out the narrowphase of pairs
-  // proven apart inside the contact breaking band: the solved contacts are the same, but the
-  // manifolds are created later and keep their band points unrefreshed, so the solver's order
-  // and the rounding change (with it off the previous value 0x59e02a6167350eec comes out).
-  EXPECT_EQ(a.state_hash, 0xd2fee5827a0c379aULL) << std::hex << a.state_hash;
+  // proven apart inside the contact breaking band (their points never reach the solver), so
+  // manifolds are created later and hold no band points, which changes the solver's batches
+  // and order and which points a full manifold keeps (with it off the previous value
+  // 0x59e02a6167350eec comes out).
+  EXPECT_EQ(a.state_hash, 0x50e6d499e51a4c31ULL) << std::hex << a.state_hash;
 }
 
 TEST(Determinism, NarrowphaseInTheBandKeepsThePreviousPinnedHash) {
