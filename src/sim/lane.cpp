@@ -658,6 +658,14 @@ struct Lane::Impl {
     const double linear = ((a.c - e.ca) - (b.c - e.cb)).length();
     return e.distance - linear - (a.turned - e.turned_a) * a.radius - (b.turned - e.turned_b) * b.radius;
   }
+  // bound_now(e, a, b) > need without the square root (the test made for every broadphase
+  // pair at every step): the rotations' share first, then the squared displacement.
+  static bool bound_exceeds(const PairBound& e, const Side& a, const Side& b, double need) {
+    if (!(e.distance >= 0)) return false;
+    const double room = e.distance - (a.turned - e.turned_a) * a.radius - (b.turned - e.turned_b) * b.radius - need;
+    if (!(room > 0)) return false;
+    return ((a.c - e.ca) - (b.c - e.cb)).length2() < room * room;
+  }
   // Raw-hull distance by GJK (as btConvexConvexAlgorithm measures it: margins added back, a
   // box's margin is inside its extents); -1 when the hulls overlap or GJK gives no answer.
   // `normal_on_1`, when given, receives GJK's unit normal (from o1's closest point toward o0's).
@@ -746,7 +754,7 @@ struct Lane::Impl {
     const Side a = side(o0), b = side(o1);
     const double rounding = band ? 1e-6 : 1e-9;
     const double need = (band ? 0.0 : m->getContactBreakingThreshold() * (1 + 1e-6)) + rounding * (a.radius + b.radius);
-    if (bound_now(e, a, b) > need) return skip();
+    if (bound_exceeds(e, a, b, need)) return skip();
     double d = A && B ? (a.c - b.c).length() - a.radius - b.radius : -1.0;
     if (!(d > need) && band) d = std::max(d, cheap_gap(A, B, m, e));
     if (!(d > need)) {
@@ -916,6 +924,7 @@ struct Lane::Impl {
     // For the exact pair filter of pair_steps: the speed bound relative to the lane's mean
     // velocity, |v - v_mean| + |w| r, and f x the body's size (sim units).
     double rel = 0.0, fa = 0.0;
+    double wl = 0.0, wr = 0.0;  // |w| and |w| r
   };
   std::vector<Item> items;  // reused between steps
   double own_step(const Body& b, const btVector3& v, const btVector3& w) const {
@@ -1011,7 +1020,9 @@ struct Lane::Impl {
       const double reach = it.b->radius + (it.speed + g_free) * horizon;
       it.lo = it.c.x() - reach;
       it.hi = it.c.x() + reach;
-      it.rel = (it.v - v_mean).length() + it.w.length() * it.b->radius;
+      it.wl = it.w.length();
+      it.wr = it.wl * it.b->radius;
+      it.rel = (it.v - v_mean).length() + it.wr;
     }
     std::sort(items.begin(), items.end(),
               [](const Item& p, const Item& q) { return p.lo < q.lo || (p.lo == q.lo && p.b->id < q.b->id); });
@@ -1035,13 +1046,21 @@ struct Lane::Impl {
         const btVector3 dv = A.v - B.v;
         const double a = f * units::length_to_sim(std::min(A.b->size, B.b->size));
         const double dvl = dv.length();
-        const double crude = dvl + A.w.length() * A.b->radius + B.w.length() * B.b->radius;
+        const double crude = dvl + A.wr + B.wr;
+        const double g0 = std::max(0.0, sphere_gap);
+        // The same exact filter with the pair's own crude rate: its step is at least
+        // min(cap, (g0 + a) / crude).
+        if (dt <= cap && g0 + a >= dt * crude * (1 + 1e-9)) continue;
         const double own = std::min(A.own, B.own);
         // U over a step of length `len` that may close the gap g and penetrate by `allowance`.
+        // (The parts that do not depend on the step are computed once per pair.)
+        const double dwl = (A.w - B.w).length();
+        const double field_ab = (dv - B.w.cross(dc)).length() + dwl * A.b->radius;
+        const double field_ba = (dv - A.w.cross(dc)).length() + dwl * B.b->radius;
         auto closing_rate = [&](double len, double g, double allowance) {
           const double drift = dvl * len + g + allowance;
-          const double tight_ab = (dv - B.w.cross(dc)).length() + (A.w - B.w).length() * A.b->radius + B.w.length() * drift;
-          const double tight_ba = (dv - A.w.cross(dc)).length() + (A.w - B.w).length() * B.b->radius + A.w.length() * drift;
+          const double tight_ab = field_ab + B.wl * drift;
+          const double tight_ba = field_ba + A.wl * drift;
           return std::min({crude, tight_ab, tight_ba});
         };
         auto pair_step = [&](double g) {
@@ -1055,7 +1074,6 @@ struct Lane::Impl {
         // grows with a slope |w| at most its offset over a, or over g): a pair that does not
         // limit the step with the sphere gap does not with a larger cached bound either, and its
         // bound is not looked up.
-        const double g0 = std::max(0.0, sphere_gap);
         double pair_dt = pair_step(g0);
         if (!(pair_dt < dt)) continue;
         double g = g0;
