@@ -133,6 +133,10 @@ struct Lane::Impl {
     // The step bound's separating axis for this pair: unit, world frame, from the hull of the
     // body with the smaller id toward the other; zero until GJK first gives one.
     btVector3 axis{0, 0, 0};
+    // For the separation test's fast path: the distance the bound must exceed (sim units) and
+    // whether the manifold held points when the pair was last skipped.
+    double need = INFINITY;
+    bool points = true;
   };
   std::unordered_map<std::uint64_t, PairBound> pair_bounds;
   btManifoldArray manifold_scratch;
@@ -708,6 +712,14 @@ struct Lane::Impl {
   // (band skipping) the projections on a separating axis (the pair's last one, or its
   // manifold's normal) or the lowest vertex above a fixed anvil, then GJK.
   bool separated(btBroadphasePair& pair, const btCollisionObject* o0, const btCollisionObject* o1) {
+    // Fast path, without touching the pair's algorithm or manifold (a cache miss each, for every
+    // broadphase pair at every step): a bound that still exceeds what it must was set at a visit
+    // that skipped the pair (a visit that ran the narrowphase leaves it at most `need`), and
+    // nothing has run the narrowphase since; with no point in the manifold then, the test below
+    // would skip it again, with nothing to refresh.
+    if (const auto* f = reinterpret_cast<const PairBound*>(pair.m_internalInfo1); f && !f->points) {
+      if (bound_exceeds(*f, side(o0), side(o1), f->need)) return true;
+    }
     manifold_scratch.resizeNoInitialize(0);
     pair.m_algorithm->getAllContactManifolds(manifold_scratch);
     const bool band = s.skip_band_pairs;
@@ -749,11 +761,13 @@ struct Lane::Impl {
       if (band && has_points) {
         manifold_scratch[0]->refreshContactPoints(m->getBody0()->getWorldTransform(), m->getBody1()->getWorldTransform());
       }
+      e.points = m && m->getNumContacts() > 0;
       return true;
     };
     const Side a = side(o0), b = side(o1);
     const double rounding = band ? 1e-6 : 1e-9;
     const double need = (band ? 0.0 : m->getContactBreakingThreshold() * (1 + 1e-6)) + rounding * (a.radius + b.radius);
+    e.need = need;
     if (bound_exceeds(e, a, b, need)) return skip();
     double d = A && B ? (a.c - b.c).length() - a.radius - b.radius : -1.0;
     if (!(d > need) && band) d = std::max(d, cheap_gap(A, B, m, e));
@@ -925,6 +939,10 @@ struct Lane::Impl {
     // velocity, |v - v_mean| + |w| r, and f x the body's size (sim units).
     double rel = 0.0, fa = 0.0;
     double wl = 0.0, wr = 0.0;  // |w| and |w| r
+    // Copies of the body's radius, size and id: the sweep reads them for every candidate pair
+    // without reaching into the body.
+    double r = 0.0, size = 0.0;
+    int id = 0;
   };
   std::vector<Item> items;  // reused between steps
   double own_step(const Body& b, const btVector3& v, const btVector3& w) const {
@@ -973,6 +991,9 @@ struct Lane::Impl {
         if (wl > 0) dt = std::min(dt, std::max(cap, 2 * f / wl));
       }
       it.fa = f * units::length_to_sim(b->size);
+      it.r = b->radius;
+      it.size = b->size;
+      it.id = b->id;
       items.push_back(it);
       if (!it.active || !anvil) continue;
       // The anvil fills z <= 0 (top face at z = 0): the lowest hull vertex's height bounds the gap.
@@ -1017,15 +1038,15 @@ struct Lane::Impl {
     for (const Item& it : items) v_mean += it.v;
     if (!items.empty()) v_mean /= static_cast<double>(items.size());
     for (Item& it : items) {
-      const double reach = it.b->radius + (it.speed + g_free) * horizon;
+      const double reach = it.r + (it.speed + g_free) * horizon;
       it.lo = it.c.x() - reach;
       it.hi = it.c.x() + reach;
       it.wl = it.w.length();
-      it.wr = it.wl * it.b->radius;
+      it.wr = it.wl * it.r;
       it.rel = (it.v - v_mean).length() + it.wr;
     }
     std::sort(items.begin(), items.end(),
-              [](const Item& p, const Item& q) { return p.lo < q.lo || (p.lo == q.lo && p.b->id < q.b->id); });
+              [](const Item& p, const Item& q) { return p.lo < q.lo || (p.lo == q.lo && p.id < q.id); });
     for (size_t i = 0; i < items.size(); ++i) {
       const Item& A = items[i];
       for (size_t j = i + 1; j < items.size() && items[j].lo <= A.hi; ++j) {
@@ -1039,12 +1060,12 @@ struct Lane::Impl {
         // A sleeping body does not fall: an active one closes on it by gravity too (free steps).
         const double g_rel = A.active != B.active ? g_free : 0.0;
         const double reach = (A.speed + B.speed + g_rel) * horizon;
-        const double rr = A.b->radius + B.b->radius + reach;
+        const double rr = A.r + B.r + reach;
         if (std::abs(dc.y()) > rr || std::abs(dc.z()) > rr) continue;  // cheap box test first
-        const double sphere_gap = dc.length() - A.b->radius - B.b->radius;
+        const double sphere_gap = dc.length() - A.r - B.r;
         if (sphere_gap > reach) continue;  // cannot meet within the horizon
         const btVector3 dv = A.v - B.v;
-        const double a = f * units::length_to_sim(std::min(A.b->size, B.b->size));
+        const double a = f * units::length_to_sim(std::min(A.size, B.size));
         const double dvl = dv.length();
         const double crude = dvl + A.wr + B.wr;
         const double g0 = std::max(0.0, sphere_gap);
@@ -1055,8 +1076,8 @@ struct Lane::Impl {
         // U over a step of length `len` that may close the gap g and penetrate by `allowance`.
         // (The parts that do not depend on the step are computed once per pair.)
         const double dwl = (A.w - B.w).length();
-        const double field_ab = (dv - B.w.cross(dc)).length() + dwl * A.b->radius;
-        const double field_ba = (dv - A.w.cross(dc)).length() + dwl * B.b->radius;
+        const double field_ab = (dv - B.w.cross(dc)).length() + dwl * A.r;
+        const double field_ba = (dv - A.w.cross(dc)).length() + dwl * B.r;
         auto closing_rate = [&](double len, double g, double allowance) {
           const double drift = dvl * len + g + allowance;
           const double tight_ab = field_ab + B.wl * drift;
@@ -1078,9 +1099,9 @@ struct Lane::Impl {
         if (!(pair_dt < dt)) continue;
         double g = g0;
         if (s.skip_separated_pairs) {
-          const auto e = pair_bounds.find(pair_key(A.b->id, B.b->id));
+          const auto e = pair_bounds.find(pair_key(A.id, B.id));
           if (e != pair_bounds.end()) {
-            g = std::max(g, bound_now(e->second, {A.c, A.b->turned, A.b->radius}, {B.c, B.b->turned, B.b->radius}));
+            g = std::max(g, bound_now(e->second, {A.c, A.b->turned, A.r}, {B.c, B.b->turned, B.r}));
             if (g > g0) pair_dt = pair_step(g);
           }
         }
