@@ -125,7 +125,8 @@ struct Lane::Impl {
   btSequentialImpulseConstraintSolver solver;
   TimedWorld world{&dispatcher, &broadphase, &solver, &config};
   // Per pair of bodies (key: pair_key of the ids, the anvil -1): a lower bound on the distance
-  // of the raw hulls at a reference pose, with the centroids and accumulated rotations then.
+  // of the raw hulls at a reference pose, with the centroids and accumulated rotations then,
+  // side a the body with the smaller id (the anvil first).
   struct PairBound {
     double distance = -1.0;  // sim units; < 0: touching or unknown
     btVector3 ca{0, 0, 0}, cb{0, 0, 0};
@@ -650,6 +651,11 @@ struct Lane::Impl {
     btVector3 c{0, 0, 0};
     double turned = 0.0, radius = 0.0;
   };
+  // A collision object's body id (the anvil: -1).
+  static int object_id(const btCollisionObject* o) {
+    const Body* b = static_cast<const Body*>(o->getUserPointer());
+    return b ? b->id : -1;
+  }
   Side side(const btCollisionObject* o) const {
     const Body* b = static_cast<const Body*>(o->getUserPointer());
     if (!b) return {o->getWorldTransform().getOrigin(), 0.0, 0.0};
@@ -717,8 +723,12 @@ struct Lane::Impl {
     // that skipped the pair (a visit that ran the narrowphase leaves it at most `need`), and
     // nothing has run the narrowphase since; with no point in the manifold then, the test below
     // would skip it again, with nothing to refresh.
+    // The entry's sides are in id order (the anvil, -1, first), whatever the broadphase's order.
+    const bool swapped = object_id(o0) > object_id(o1);
+    const btCollisionObject* lo_obj = swapped ? o1 : o0;
+    const btCollisionObject* hi_obj = swapped ? o0 : o1;
     if (const auto* f = reinterpret_cast<const PairBound*>(pair.m_internalInfo1); f && !f->points) {
-      if (bound_exceeds(*f, side(o0), side(o1), f->need)) return true;
+      if (bound_exceeds(*f, side(lo_obj), side(hi_obj), f->need)) return true;
     }
     manifold_scratch.resizeNoInitialize(0);
     pair.m_algorithm->getAllContactManifolds(manifold_scratch);
@@ -764,7 +774,7 @@ struct Lane::Impl {
       e.points = m && m->getNumContacts() > 0;
       return true;
     };
-    const Side a = side(o0), b = side(o1);
+    const Side a = side(lo_obj), b = side(hi_obj);
     const double rounding = band ? 1e-6 : 1e-9;
     const double need = (band ? 0.0 : m->getContactBreakingThreshold() * (1 + 1e-6)) + rounding * (a.radius + b.radius);
     e.need = need;
@@ -1101,7 +1111,9 @@ struct Lane::Impl {
         if (s.skip_separated_pairs) {
           const auto e = pair_bounds.find(pair_key(A.id, B.id));
           if (e != pair_bounds.end()) {
-            g = std::max(g, bound_now(e->second, {A.c, A.b->turned, A.r}, {B.c, B.b->turned, B.r}));
+            // The entry's sides are in id order (see separated()).
+            const Side sa{A.c, A.b->turned, A.r}, sb{B.c, B.b->turned, B.r};
+            g = std::max(g, A.id < B.id ? bound_now(e->second, sa, sb) : bound_now(e->second, sb, sa));
             if (g > g0) pair_dt = pair_step(g);
           }
         }

@@ -371,6 +371,33 @@ TEST(Followup, RefinedGapStillStopsAFastApproach) {
   EXPECT_NEAR(lane.events()[0].specific_energy_a, v * v / 8, 1e-6 * v * v);
 }
 
+TEST(Followup, PairBoundOfASpinningOlderBodyStopsTheApproach) {
+  // A 0.5 mm cube spins about the approach axis at 4e4 rad/s (so its faces across that axis stay
+  // put) while a newer 2 mm cube, swept first, closes on it face to face at 10 m/s from 2 mm:
+  // when the pair's cached bound is read, each side must get its own turned angle (the small
+  // body has turned about 8 rad by then; read swapped, the bound came out millimetres too large
+  // and the pair no longer limited the step: 2 us steps, 20 um each). The faces overlap by at
+  // most 1 % of the smaller size (the spinning cube's own step, 0.5 us, is the floor: 5 um).
+  const double ea = 0.5e-3, eb = 2e-3, v = 10.0;
+  for (double extra : {0.0, 5e-6, 10e-6, 15e-6}) {  // where the last step lands
+    SimSettings s;
+    s.gravity = 0;
+    Lane lane(copper(), s, 1, AnvilDefinition::none());
+    InitialBody small = cube(ea, Vec3(0, 0, 0), Vec3::Zero());
+    small.angular_velocity = Vec3(0, 4e4, 0);
+    lane.add(small);
+    lane.add(cube(eb, Vec3(0, -(ea + eb) / 2 - 2e-3 - extra, 0), Vec3(0, v, 0)));
+    double deepest = INFINITY;
+    for (int k = 0; k < 100000 && lane.time() < 4e-4 && lane.events().empty(); ++k) {
+      lane.step(1.0);
+      const std::vector<BodyView> b = lane.bodies();
+      deepest = std::min(deepest, b[0].position.y() - b[1].position.y() - (ea + eb) / 2);
+    }
+    ASSERT_FALSE(lane.events().empty());
+    EXPECT_GE(deepest, -0.01 * ea * (1 + 1e-6)) << "start gap 2 mm + " << extra << " m";
+  }
+}
+
 TEST(Followup, BodiesPastTheAnvilEdgeMovingTogetherAreQuiescent) {
   // Two 0.5 mm cubes 1 mm apart, both at 10 m/s: past the anvil's edge and moving away from it
   // they can only meet each other, at no relative speed, so the lane is quiescent; over the

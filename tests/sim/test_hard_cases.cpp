@@ -293,6 +293,11 @@ TEST(Determinism, PreviousStepBoundsKeepTheirPinnedHashes) {
   // default's hash comes out, with only the anvil option the
   // option's pinned hash: the refined gaps and the quiescence test past the anvil's edge change
   // nothing else. The same on 1 and 2 threads.
+  // 2026-12-18 (sixth pass): the step bound read a pair's cached separation bound with its two
+  // sides swapped whenever its sweep met the bodies in the other order than the broadphase (an
+  // older, much-turned body then made the bound too large; `Followup.PairBoundOfASpinning
+  // OlderBodyStopsTheApproach`). Without refined gaps the cached bound sets more steps, so these
+  // two changed (were 0xd69f252a6ebcaf53 and 0xfa4f8eb40d0755e2); the default's did not.
   DropSpec spec = small_scene(4);
   spec.settings.refine_gaps = false;
   spec.settings.anvil_normal_approach = false;
@@ -303,9 +308,9 @@ TEST(Determinism, PreviousStepBoundsKeepTheirPinnedHashes) {
   spec.settings.skip_band_pairs = false;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
-  EXPECT_EQ(a.state_hash, 0xd69f252a6ebcaf53ULL) << std::hex << a.state_hash;
+  EXPECT_EQ(a.state_hash, 0x879611110a012cc1ULL) << std::hex << a.state_hash;
   spec.settings.anvil_normal_approach = true;
-  EXPECT_EQ(run_drop(spec, 2).state_hash, 0xfa4f8eb40d0755e2ULL);
+  EXPECT_EQ(run_drop(spec, 2).state_hash, 0xbe7679f13a538a27ULL);
 }
 
 TEST(Determinism, OwnSizeStepRuleReproducesThePreviousPinnedHash) {
