@@ -736,13 +736,13 @@ struct Lane::Impl {
     // Without band skipping, a pair's manifold is created by Bullet first (as before).
     if (manifold_scratch.size() > 1 || (manifold_scratch.size() == 0 && !band)) return false;
     const btPersistentManifold* m = manifold_scratch.size() == 1 ? manifold_scratch[0] : nullptr;
-    Body* A = static_cast<Body*>(o0->getUserPointer());
-    Body* B = static_cast<Body*>(o1->getUserPointer());
+    const Body* A = static_cast<const Body*>(o0->getUserPointer());
+    const Body* B = static_cast<const Body*>(o1->getUserPointer());
     if ((!A || !B) && anvil_mass > 0) return false;  // a moving anvil: no bound
     // The broadphase pair keeps a pointer to its entry (its user data, moved with the pair;
     // entries are never erased and unordered_map keeps them in place), found once per pair.
     auto*& slot = reinterpret_cast<PairBound*&>(pair.m_internalInfo1);
-    if (!slot) slot = &pair_bounds[pair_key(A ? A->id : -1, B ? B->id : -1)];
+    if (!slot) slot = &pair_bounds[pair_key(object_id(o0), object_id(o1))];
     PairBound& e = *slot;
     const bool has_points = m && m->getNumContacts() > 0;
     if (has_points) {
@@ -819,20 +819,15 @@ struct Lane::Impl {
     }
     return m + d.dot(tf.getOrigin());
   }
+  // Height of a body's lowest collision-hull vertex (sim units): over a fixed anvil, which fills
+  // z <= 0, a lower bound on its distance to it.
+  static double lowest_vertex_height(const Body& b) { return -reach(b.rb.get(), btVector3(0, 0, -1)); }
   // A lower bound on the raw-hull distance of a pair without GJK (sim units; -1 when none):
   // for two bodies the gap of their projections on the pair's last separating axis, or else on
   // the normal of a point of its manifold; for a body and the fixed anvil (which fills z <= 0)
   // the height of the body's lowest hull vertex.
   double cheap_gap(const Body* A, const Body* B, const btPersistentManifold* m, PairBound& e) const {
-    if (!A || !B) {
-      const Body* b = A ? A : B;
-      const btTransform& tf = b->rb->getWorldTransform();
-      const btVector3 down = tf.getBasis().transpose() * btVector3(0, 0, -1);
-      const btVector3* pts = b->shape->getUnscaledPoints();
-      double reach_down = -INFINITY;
-      for (int k = 0; k < b->shape->getNumPoints(); ++k) reach_down = std::max(reach_down, pts[k].dot(down));
-      return tf.getOrigin().z() - reach_down;
-    }
+    if (!A || !B) return lowest_vertex_height(A ? *A : *B);
     const Body* lo = A->id < B->id ? A : B;
     const Body* hi = lo == A ? B : A;
     if (e.axis.isZero() && m && m->getNumContacts() > 0) {
@@ -876,15 +871,7 @@ struct Lane::Impl {
   // between their projections on n, a lower bound on their distance for any n (separating-axis
   // theorem); negative when the projections overlap (sim units).
   static double axis_gap(const Body& A, const Body& B, const btVector3& n) {
-    auto reach = [](const Body& b, const btVector3& d) {  // largest d . x over the hull of b
-      const btTransform& tf = b.rb->getWorldTransform();
-      const btVector3 dl = tf.getBasis().transpose() * d;
-      const btVector3* pts = b.shape->getUnscaledPoints();
-      double m = -INFINITY;
-      for (int k = 0; k < b.shape->getNumPoints(); ++k) m = std::max(m, pts[k].dot(dl));
-      return m + d.dot(tf.getOrigin());
-    };
-    return -reach(B, -n) - reach(A, n);
+    return -reach(B.rb.get(), -n) - reach(A.rb.get(), n);
   }
   // A lower bound on the gap of a pair that is not touching, better than its bounding spheres:
   // the gap along the pair's last separating axis and, when that still lets the pair set a step
@@ -949,9 +936,9 @@ struct Lane::Impl {
     // velocity, |v - v_mean| + |w| r, and f x the body's size (sim units).
     double rel = 0.0, fa = 0.0;
     double wl = 0.0, wr = 0.0;  // |w| and |w| r
-    // Copies of the body's radius, size and id: the sweep reads them for every candidate pair
+    // Copies of the body's radius and id: the sweep reads them for every candidate pair
     // without reaching into the body.
-    double r = 0.0, size = 0.0;
+    double r = 0.0;
     int id = 0;
   };
   std::vector<Item> items;  // reused between steps
@@ -994,15 +981,13 @@ struct Lane::Impl {
               0,
               0,
               b->rb->isActive()};
-      it.speed = it.v.length() + it.w.length() * b->radius;
+      it.wl = it.w.length();
+      it.wr = it.wl * b->radius;
+      it.speed = it.v.length() + it.wr;
       it.own = it.active ? own_step(*b, it.v, it.w) : INFINITY;
-      if (it.active && H > cap) {
-        const double wl = it.w.length();
-        if (wl > 0) dt = std::min(dt, std::max(cap, 2 * f / wl));
-      }
+      if (it.active && H > cap && it.wl > 0) dt = std::min(dt, std::max(cap, 2 * f / it.wl));
       it.fa = f * units::length_to_sim(b->size);
       it.r = b->radius;
-      it.size = b->size;
       it.id = b->id;
       items.push_back(it);
       if (!it.active || !anvil) continue;
@@ -1022,13 +1007,7 @@ struct Lane::Impl {
       // cannot limit the step, whatever its gap (the bound below at a zero gap)
       if (!(U > 0) || !(std::min(cap, std::max(a / U, it.own)) < dt)) continue;
       double gap = 0.0;
-      if (anvil_mass == 0.0) {
-        const btVector3 down = b->rb->getWorldTransform().getBasis().transpose() * btVector3(0, 0, -1);
-        const btVector3* pts = b->shape->getUnscaledPoints();
-        double reach_down = -INFINITY;
-        for (int k = 0; k < b->shape->getNumPoints(); ++k) reach_down = std::max(reach_down, pts[k].dot(down));
-        gap = std::max(0.0, it.c.z() - reach_down);
-      }
+      if (anvil_mass == 0.0) gap = std::max(0.0, lowest_vertex_height(*b));
       double pair_dt = U > 0 ? std::min(cap, std::max((gap + a) / U, it.own)) : INFINITY;
       if (H > cap && U > 0) pair_dt = std::max(gap / U - kFreeApproachCaps * cap, pair_dt);  // free until near the anvil
       dt = std::min(dt, pair_dt);
@@ -1042,7 +1021,6 @@ struct Lane::Impl {
     return dt;
   }
   void pair_steps(double horizon, double cap, double H, double& dt) {
-    const double f = s.max_motion_fraction;
     const double g_free = H > cap ? s.gravity * units::kAcceleration * H : 0.0;  // toward a sleeping body
     btVector3 v_mean(0, 0, 0);
     for (const Item& it : items) v_mean += it.v;
@@ -1051,8 +1029,6 @@ struct Lane::Impl {
       const double reach = it.r + (it.speed + g_free) * horizon;
       it.lo = it.c.x() - reach;
       it.hi = it.c.x() + reach;
-      it.wl = it.w.length();
-      it.wr = it.wl * it.r;
       it.rel = (it.v - v_mean).length() + it.wr;
     }
     std::sort(items.begin(), items.end(),
@@ -1075,7 +1051,7 @@ struct Lane::Impl {
         const double sphere_gap = dc.length() - A.r - B.r;
         if (sphere_gap > reach) continue;  // cannot meet within the horizon
         const btVector3 dv = A.v - B.v;
-        const double a = f * units::length_to_sim(std::min(A.size, B.size));
+        const double a = std::min(A.fa, B.fa);  // f x the smaller size
         const double dvl = dv.length();
         const double crude = dvl + A.wr + B.wr;
         const double g0 = std::max(0.0, sphere_gap);
