@@ -126,19 +126,33 @@ struct Lane::Impl {
   TimedWorld world{&dispatcher, &broadphase, &solver, &config};
   // Per pair of bodies (key: pair_key of the ids, the anvil -1): a lower bound on the distance
   // of the raw hulls at a reference pose, with the centroids and accumulated rotations then,
-  // side a the body with the smaller id (the anvil first).
-  struct PairBound {
+  // side a the body with the smaller id (the anvil first). What the separation test's fast path
+  // reads comes first, in one cache line.
+  struct alignas(64) PairBound {
+    btVector3 dc{0, 0, 0};  // c_a - c_b at the reference pose
+    // distance + turned_a r_a + turned_b r_b - need: the motion the bound can absorb (sim
+    // units; -inf without a bound)
+    double budget = -INFINITY;
+    int lo = -1, hi = -1;    // the two sides' body ids in id order (the anvil -1 first)
+    bool points = true;      // the manifold held points when the pair was last skipped
     double distance = -1.0;  // sim units; < 0: touching or unknown
     btVector3 ca{0, 0, 0}, cb{0, 0, 0};
     double turned_a = 0.0, turned_b = 0.0;
-    // The step bound's separating axis for this pair: unit, world frame, from the hull of the
-    // body with the smaller id toward the other; zero until GJK first gives one.
-    btVector3 axis{0, 0, 0};
-    // For the separation test's fast path: the distance the bound must exceed (sim units) and
-    // whether the manifold held points when the pair was last skipped.
+    // The distance the bound must exceed for the pair to be skipped (sim units).
     double need = INFINITY;
-    bool points = true;
+    // The pair's last separating axis: unit, from the hull of the body with the smaller id
+    // toward the other, in that body's frame (body_frame_axes: fragments turning together keep
+    // their gap along it) or the world frame; zero until GJK or a manifold first gives one.
+    btVector3 axis{0, 0, 0};
   };
+  // What the separation test's fast path reads of each side (sim units), in one compact array
+  // indexed by body id + 1 (the anvil at 0), written at the start of every step for the bodies
+  // in the Bullet world: the fast path then reads no collision object, body or Bullet body.
+  struct FastSide {
+    btVector3 c{0, 0, 0};
+    double turned_r = 0.0;  // angle turned x radius
+  };
+  std::vector<FastSide> fast_sides;
   std::unordered_map<std::uint64_t, PairBound> pair_bounds;
   btManifoldArray manifold_scratch;
   std::unique_ptr<btBoxShape> anvil_shape;
@@ -668,13 +682,23 @@ struct Lane::Impl {
     const double linear = ((a.c - e.ca) - (b.c - e.cb)).length();
     return e.distance - linear - (a.turned - e.turned_a) * a.radius - (b.turned - e.turned_b) * b.radius;
   }
-  // bound_now(e, a, b) > need without the square root (the test made for every broadphase
-  // pair at every step): the rotations' share first, then the squared displacement.
-  static bool bound_exceeds(const PairBound& e, const Side& a, const Side& b, double need) {
-    if (!(e.distance >= 0)) return false;
-    const double room = e.distance - (a.turned - e.turned_a) * a.radius - (b.turned - e.turned_b) * b.radius - need;
+  // bound_now(e, a, b) > e.need without the square root (the test made for every broadphase
+  // pair at every step), from the sides' centroids and angles turned x radius: the rotations'
+  // share first, then the squared displacement.
+  static bool bound_exceeds(const PairBound& e, const btVector3& ca, double turned_r_a, const btVector3& cb, double turned_r_b) {
+    const double room = e.budget - turned_r_a - turned_r_b;
     if (!(room > 0)) return false;
-    return ((a.c - e.ca) - (b.c - e.cb)).length2() < room * room;
+    return ((ca - cb) - e.dc).length2() < room * room;
+  }
+  // Sets the pair's bound: `d` at the sides' current poses (sim units; < 0: none).
+  static void set_bound(PairBound& e, double d, const Side& a, const Side& b) {
+    e.distance = d;
+    e.ca = a.c;
+    e.cb = b.c;
+    e.dc = a.c - b.c;
+    e.turned_a = a.turned;
+    e.turned_b = b.turned;
+    e.budget = d >= 0 ? d + a.turned * a.radius + b.turned * b.radius - e.need : -INFINITY;
   }
   // Raw-hull distance by GJK (as btConvexConvexAlgorithm measures it: margins added back, a
   // box's margin is inside its extents); -1 when the hulls overlap or GJK gives no answer.
@@ -708,6 +732,17 @@ struct Lane::Impl {
     const double d = r.depth + m0 + m1;
     return d > 0 ? d : -1.0;
   }
+  // The separation test's fast path, without touching the pair's algorithm or manifold, its
+  // collision objects or bodies (a cache miss each, for every broadphase pair at every step): a
+  // bound that still exceeds what it must was set at a visit that skipped the pair (a visit
+  // that ran the narrowphase leaves it at most `need`), and nothing has run the narrowphase
+  // since; with no point in the manifold then (the caller checks `points`), separated() would
+  // skip it again, with nothing to refresh.
+  bool fast_skip(const PairBound& f) const {
+    const FastSide& a = fast_sides[static_cast<size_t>(f.lo + 1)];
+    const FastSide& b = fast_sides[static_cast<size_t>(f.hi + 1)];
+    return bound_exceeds(f, a.c, a.turned_r, b.c, b.turned_r);
+  }
   // True when the narrowphase of this pair can be skipped. Without band skipping: its manifold
   // is empty and a lower bound on its raw-hull distance exceeds the contact breaking threshold
   // (Bullet adds a point only below that distance), so the narrowphase could add no point. With
@@ -718,18 +753,11 @@ struct Lane::Impl {
   // (band skipping) the projections on a separating axis (the pair's last one, or its
   // manifold's normal) or the lowest vertex above a fixed anvil, then GJK.
   bool separated(btBroadphasePair& pair, const btCollisionObject* o0, const btCollisionObject* o1) {
-    // Fast path, without touching the pair's algorithm or manifold (a cache miss each, for every
-    // broadphase pair at every step): a bound that still exceeds what it must was set at a visit
-    // that skipped the pair (a visit that ran the narrowphase leaves it at most `need`), and
-    // nothing has run the narrowphase since; with no point in the manifold then, the test below
-    // would skip it again, with nothing to refresh.
-    // The entry's sides are in id order (the anvil, -1, first), whatever the broadphase's order.
+    // (The fast path, fast_skip(), ran before.) The entry's sides are in id order (the anvil,
+    // -1, first), whatever the broadphase's order.
     const bool swapped = object_id(o0) > object_id(o1);
     const btCollisionObject* lo_obj = swapped ? o1 : o0;
     const btCollisionObject* hi_obj = swapped ? o0 : o1;
-    if (const auto* f = reinterpret_cast<const PairBound*>(pair.m_internalInfo1); f && !f->points) {
-      if (bound_exceeds(*f, side(lo_obj), side(hi_obj), f->need)) return true;
-    }
     manifold_scratch.resizeNoInitialize(0);
     pair.m_algorithm->getAllContactManifolds(manifold_scratch);
     const bool band = s.skip_band_pairs;
@@ -742,7 +770,11 @@ struct Lane::Impl {
     // The broadphase pair keeps a pointer to its entry (its user data, moved with the pair;
     // entries are never erased and unordered_map keeps them in place), found once per pair.
     auto*& slot = reinterpret_cast<PairBound*&>(pair.m_internalInfo1);
-    if (!slot) slot = &pair_bounds[pair_key(object_id(o0), object_id(o1))];
+    if (!slot) {
+      slot = &pair_bounds[pair_key(object_id(o0), object_id(o1))];
+      slot->lo = object_id(lo_obj);
+      slot->hi = object_id(hi_obj);
+    }
     PairBound& e = *slot;
     const bool has_points = m && m->getNumContacts() > 0;
     if (has_points) {
@@ -758,6 +790,7 @@ struct Lane::Impl {
       }
       if (solved) {
         e.distance = -1.0;
+        e.budget = -INFINITY;
         return false;
       }
     }
@@ -777,8 +810,11 @@ struct Lane::Impl {
     const Side a = side(lo_obj), b = side(hi_obj);
     const double rounding = band ? 1e-6 : 1e-9;
     const double need = (band ? 0.0 : m->getContactBreakingThreshold() * (1 + 1e-6)) + rounding * (a.radius + b.radius);
-    e.need = need;
-    if (bound_exceeds(e, a, b, need)) return skip();
+    if (need != e.need) {  // the first visit (need is a constant of the pair)
+      e.need = need;
+      if (e.distance >= 0) e.budget = e.distance + e.turned_a * a.radius + e.turned_b * b.radius - need;
+    }
+    if (bound_exceeds(e, a.c, a.turned * a.radius, b.c, b.turned * b.radius)) return skip();
     double d = A && B ? (a.c - b.c).length() - a.radius - b.radius : -1.0;
     if (!(d > need) && band) d = std::max(d, cheap_gap(A, B, m, e));
     if (!(d > need)) {
@@ -792,14 +828,10 @@ struct Lane::Impl {
         // body with the smaller id toward the other.
         n.normalize();
         d = std::min(d, -reach(o1, n) - reach(o0, -n));
-        if (A && B) e.axis = A->id < B->id ? -n : n;
+        if (A && B) set_axis(e, A->id < B->id ? *A : *B, A->id < B->id ? -n : n);
       }
     }
-    e.distance = d;
-    e.ca = a.c;
-    e.cb = b.c;
-    e.turned_a = a.turned;
-    e.turned_b = b.turned;
+    set_bound(e, d, a, b);
     return d > need && skip();
   }
   // The largest d . x over a collision object's raw hull (a body's hull, or the anvil's box
@@ -833,27 +865,36 @@ struct Lane::Impl {
     if (e.axis.isZero() && m && m->getNumContacts() > 0) {
       // m_normalWorldOnB points from body 1 toward body 0 of the manifold.
       const btVector3 n = m->getContactPoint(0).m_normalWorldOnB;
-      if (n.length2() > 0) e.axis = (m->getBody0() == lo->rb.get() ? -n : n).normalized();
+      if (n.length2() > 0) set_axis(e, *lo, (m->getBody0() == lo->rb.get() ? -n : n).normalized());
     }
     if (e.axis.isZero()) return -1.0;
-    return axis_gap(*lo, *hi, e.axis);
+    return axis_gap(*lo, *hi, axis_world(e, *lo));
   }
   // Bullet's default near callback with the separation bound in front of the narrowphase.
   static void near_callback(btBroadphasePair& pair, btCollisionDispatcher& d, const btDispatcherInfo& info) {
     Impl* self = static_cast<Impl*>(static_cast<LaneDispatcher&>(d).lane);
+    // The separation test's fast path first (see separated()): a pair it skips is skipped
+    // whether or not Bullet would collide it, with nothing to refresh.
     auto* o0 = static_cast<btCollisionObject*>(pair.m_pProxy0->m_clientObject);
     auto* o1 = static_cast<btCollisionObject*>(pair.m_pProxy1->m_clientObject);
+    auto skipped = [&] {
+      ++self->timing.pairs_skipped;
+      if (self->verify_skips) {
+        ++self->timing.skips_verified;
+        if (!(gjk_distance(o0, o1) > 0)) ++self->timing.skip_violations;
+      }
+    };
+    if (const auto* f = reinterpret_cast<const PairBound*>(pair.m_internalInfo1); f && !f->points && self->fast_skip(*f)) {
+      skipped();
+      return;
+    }
     if (!d.needsCollision(o0, o1)) return;
     btCollisionObjectWrapper w0(nullptr, o0->getCollisionShape(), o0, o0->getWorldTransform(), -1, -1);
     btCollisionObjectWrapper w1(nullptr, o1->getCollisionShape(), o1, o1->getWorldTransform(), -1, -1);
     if (!pair.m_algorithm) pair.m_algorithm = d.findAlgorithm(&w0, &w1, nullptr, BT_CONTACT_POINT_ALGORITHMS);
     if (!pair.m_algorithm) return;
     if (self->s.skip_separated_pairs && self->separated(pair, o0, o1)) {
-      ++self->timing.pairs_skipped;
-      if (self->verify_skips) {
-        ++self->timing.skips_verified;
-        if (!(gjk_distance(o0, o1) > 0)) ++self->timing.skip_violations;
-      }
+      skipped();
       return;
     }
     ++self->timing.pairs_processed;
@@ -885,7 +926,7 @@ struct Lane::Impl {
     if (in_contact.count({lo->id, hi->id})) return g;
     PairBound& e = pair_bounds[pair_key(lo->id, hi->id)];
     if (!e.axis.isZero()) {
-      g = std::max(g, axis_gap(*lo, *hi, e.axis));
+      g = std::max(g, axis_gap(*lo, *hi, axis_world(e, *lo)));
       if (!(step_of(g) < dt_limit)) return g;
     }
     btVector3 n;
@@ -894,8 +935,16 @@ struct Lane::Impl {
     n.normalize();
     // GJK's normal points from hi's closest point toward lo's: the axis from lo to hi is -n.
     const double g_minus = axis_gap(*lo, *hi, -n), g_plus = axis_gap(*lo, *hi, n);
-    e.axis = g_minus >= g_plus ? -n : n;
+    set_axis(e, *lo, g_minus >= g_plus ? -n : n);
     return std::max(g, std::max(g_minus, g_plus));
+  }
+  // A pair's separating axis, kept in the frame of its body with the smaller id `lo`
+  // (body_frame_axes) or in the world frame (world frame in and out, unit).
+  void set_axis(PairBound& e, const Body& lo, const btVector3& w) const {
+    e.axis = s.body_frame_axes ? lo.rb->getWorldTransform().getBasis().transpose() * w : w;
+  }
+  btVector3 axis_world(const PairBound& e, const Body& lo) const {
+    return s.body_frame_axes ? lo.rb->getWorldTransform().getBasis() * e.axis : e.axis;
   }
 
   // StepBound::Approach, all in sim units. The rule before issue 10 (every body moves at most
@@ -942,6 +991,13 @@ struct Lane::Impl {
     int id = 0;
   };
   std::vector<Item> items;  // reused between steps
+  // pair_steps' sweep: the items' order by lower x bound, and what its first filters read.
+  struct Sweep {
+    double lo, x, y, z, r, speed, rel, fa;
+    bool active;
+  };
+  std::vector<size_t> order;
+  std::vector<Sweep> sweep;
   double own_step(const Body& b, const btVector3& v, const btVector3& w) const {
     const double size = units::length_to_sim(b.size);
     const double u = v.length() + 0.5 * size * w.length();
@@ -1031,25 +1087,40 @@ struct Lane::Impl {
       it.hi = it.c.x() + reach;
       it.rel = (it.v - v_mean).length() + it.wr;
     }
-    std::sort(items.begin(), items.end(),
-              [](const Item& p, const Item& q) { return p.lo < q.lo || (p.lo == q.lo && p.id < q.id); });
+    // The sweep visits the items in order of their lower x bound (ties by id) and reads, for
+    // every candidate pair, only a compact copy of what its first filters need (one cache line
+    // per item, in that order); the filters are exact and independent, so their order does not
+    // change the result.
+    order.resize(items.size());
+    for (size_t k = 0; k < items.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](size_t p, size_t q) {
+      const Item &P = items[p], &Q = items[q];
+      return P.lo < Q.lo || (P.lo == Q.lo && P.id < Q.id);
+    });
+    sweep.resize(items.size());
+    for (size_t k = 0; k < items.size(); ++k) {
+      const Item& it = items[order[k]];
+      sweep[k] = {it.lo, it.c.x(), it.c.y(), it.c.z(), it.r, it.speed, it.rel, it.fa, it.active};
+    }
     for (size_t i = 0; i < items.size(); ++i) {
-      const Item& A = items[i];
-      for (size_t j = i + 1; j < items.size() && items[j].lo <= A.hi; ++j) {
-        const Item& B = items[j];
-        if (!A.active && !B.active) continue;
+      const Item& A = items[order[i]];
+      const Sweep& SA = sweep[i];
+      for (size_t j = i + 1; j < items.size() && sweep[j].lo <= A.hi; ++j) {
+        const Sweep& SB = sweep[j];
+        if (!SA.active && !SB.active) continue;
+        // A sleeping body does not fall: an active one closes on it by gravity too (free steps).
+        const double g_rel = SA.active != SB.active ? g_free : 0.0;
+        const double reach = (SA.speed + SB.speed + g_rel) * horizon;
+        const double rr = SA.r + SB.r + reach;
+        if (std::abs(SA.y - SB.y) > rr || std::abs(SA.z - SB.z) > rr) continue;  // cheap box test first
         // Exact filter, once the step is at most the cap: the pair's step is at least
         // min(cap, a / U) with U <= |v_A - v_B| + |w_A| r_A + |w_B| r_B <= rel_A + rel_B, so a
         // pair with a >= dt (rel_A + rel_B) cannot lower dt (a small factor covers rounding).
-        if (dt <= cap && std::min(A.fa, B.fa) >= dt * (A.rel + B.rel) * (1 + 1e-9)) continue;
-        const btVector3 dc = A.c - B.c;
-        // A sleeping body does not fall: an active one closes on it by gravity too (free steps).
-        const double g_rel = A.active != B.active ? g_free : 0.0;
-        const double reach = (A.speed + B.speed + g_rel) * horizon;
-        const double rr = A.r + B.r + reach;
-        if (std::abs(dc.y()) > rr || std::abs(dc.z()) > rr) continue;  // cheap box test first
-        const double sphere_gap = dc.length() - A.r - B.r;
+        if (dt <= cap && std::min(SA.fa, SB.fa) >= dt * (SA.rel + SB.rel) * (1 + 1e-9)) continue;
+        const btVector3 dc(SA.x - SB.x, SA.y - SB.y, SA.z - SB.z);  // A.c - B.c
+        const double sphere_gap = dc.length() - SA.r - SB.r;
         if (sphere_gap > reach) continue;  // cannot meet within the horizon
+        const Item& B = items[order[j]];
         const btVector3 dv = A.v - B.v;
         const double a = std::min(A.fa, B.fa);  // f x the smaller size
         const double dvl = dv.length();
@@ -1150,13 +1221,18 @@ struct Lane::Impl {
         << "lower min_time_step)";
       throw InputError(m.str());
     }
+    fast_sides.resize(static_cast<size_t>(next_id) + 1);
     for (auto& b : bodies) {
       if (b->ballistic) continue;
       b->v_pre = b->rb->getLinearVelocity();
       b->w_pre = b->rb->getAngularVelocity();
       b->tf_pre = b->rb->getWorldTransform();
+      fast_sides[static_cast<size_t>(b->id) + 1] = {b->tf_pre.getOrigin(), b->turned * b->radius};
     }
-    if (anvil) anvil_tf_pre = anvil->getWorldTransform();
+    if (anvil) {
+      anvil_tf_pre = anvil->getWorldTransform();
+      fast_sides[0] = {anvil_tf_pre.getOrigin(), 0.0};
+    }
     const auto t0 = Clock::now();
     world.stepSimulation(dt, 0);  // one internal step of exactly dt
     timing.bullet += seconds_since(t0);

@@ -68,6 +68,8 @@ std::vector<SettingField> make_fields() {
   flag("skip_separated_pairs", &SimSettings::skip_separated_pairs, "skip the narrowphase of pairs proven apart");
   flag("skip_band_pairs", &SimSettings::skip_band_pairs,
        "also skip pairs proven apart inside Bullet's contact breaking band (their points never reach the solver)");
+  flag("body_frame_axes", &SimSettings::body_frame_axes,
+       "keep a pair's separating axis in its first body's frame (fragments turning together keep their gap along it)");
   flag("refine_gaps", &SimSettings::refine_gaps,
        "bound the gap of a nearly touching pair along a separating axis (GJK) instead of its bounding spheres");
   flag("anvil_normal_approach", &SimSettings::anvil_normal_approach,

@@ -124,6 +124,11 @@ struct SimSettings {
   /// manifolds keep such points unrefreshed and are created later, so the solver's order and
   /// the state's rounding differ (off: the results of skip_separated_pairs alone, bit for bit).
   bool skip_band_pairs = true;
+  /// A pair's last separating axis (refine_gaps, skip_band_pairs) is kept in the frame of its
+  /// body with the smaller id, so fragments turning together (a broken body's spin) keep their
+  /// gap along it; off: in the world frame, where their turning uses it up within a few steps
+  /// and GJK is asked again (the sixth pass's rule, bit for bit).
+  bool body_frame_axes = true;
   /// Solver iterations per step (dimensionless). Fewer than about 100 leave a face-on
   /// impact of a cube asymmetric (spurious spin: 50 rad/s at 10 iterations).
   int solver_iterations = 100;

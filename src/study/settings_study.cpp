@@ -250,10 +250,13 @@ std::vector<FollowConfig> default_followup_grid() {
   vary("event_point=impulse", [](sim::SimSettings& s) { s.event_point = sim::EventPoint::Impulse; });
   vary("skip_band_pairs=" + std::string(d.skip_band_pairs ? "false" : "true"),
        [](sim::SimSettings& s) { s.skip_band_pairs = !s.skip_band_pairs; });
+  vary("body_frame_axes=" + std::string(d.body_frame_axes ? "false" : "true"),
+       [](sim::SimSettings& s) { s.body_frame_axes = !s.body_frame_axes; });
   vary("previous default (1 us cap, no free-flight steps, narrowphase in the band)", [](sim::SimSettings& s) {
     s.max_time_step = 1e-6;
     s.max_free_time_step = 1e-6;
     s.skip_band_pairs = false;
+    s.body_frame_axes = false;
   });
   vary("fragment_hull_vertices=16", [](sim::SimSettings& s) { s.fragment_hull_vertices = 16; });
   vary("fragment_hull_vertices=48", [](sim::SimSettings& s) { s.fragment_hull_vertices = 48; });

@@ -267,6 +267,68 @@ TEST(Followup, BandSkippingKeepsTheOutcomesWithFewerNarrowphaseCalls) {
   EXPECT_LT(skipping.kinetic_energy_created, 1e-3 * skipping.impact_energy);
 }
 
+TEST(Followup, BodiesTurningTogetherKeepTheirGapAlongABodyFrameAxis) {
+  // Two 1 mm cubes 5 um apart face to face, launched in one rigid field (turning at 2,000
+  // rad/s about the midpoint, no anvil): their relative pose changes only at second order and
+  // their gap grows. Kept in the first cube's frame, the separating axis that GJK gave once
+  // keeps proving them apart while they turn; in the world frame their turning swings the
+  // corners across it within a few steps and GJK is asked again and again. Every skipped
+  // narrowphase call is checked by GJK in both cases.
+  std::uint64_t probes[2] = {0, 0};
+  for (int body_frame = 0; body_frame < 2; ++body_frame) {
+    SimSettings s;
+    s.body_frame_axes = body_frame == 1;
+    s.gravity = 0.0;
+    s.max_free_time_step = s.max_time_step;  // capped steps: 100 of them
+    Lane lane(scene::load_material("copper_ore"), s, 5, AnvilDefinition::none());
+    const double half = 0.5e-3, gap = 5e-6;
+    const Vec3 w(0, 0, 2000);
+    for (double side : {-1.0, 1.0}) {
+      InitialBody b;
+      b.shape = make_box(Vec3::Constant(half));
+      const Vec3 c(side * (half + 0.5 * gap), 0, 0);
+      for (Vec3& v : b.shape.vertices) v += c;
+      b.velocity = w.cross(c);
+      b.angular_velocity = w;
+      b.fracture_energy = 1e9;  // unbreakable
+      lane.add(b);
+    }
+    lane.set_verify_skips(true);
+    while (lane.time() < 1e-4) lane.step(1.0);  // 0.2 rad
+    const LaneTiming& t = lane.timing();
+    probes[body_frame] = t.pairs_probed + t.step_bound_probes;
+    EXPECT_EQ(t.pairs_processed, 0u) << body_frame;  // never touching: every call skipped
+    EXPECT_GT(t.skips_verified, 50u) << body_frame;
+    EXPECT_EQ(t.skip_violations, 0u) << body_frame;
+  }
+  EXPECT_LE(probes[1], 3u);
+  EXPECT_GT(probes[0], 10 * probes[1]);
+}
+
+TEST(Followup, BodyFrameAxesKeepTheOutcomesWithFewerGjkQueries) {
+  // With the separating axes in the first body's frame the breaking scene asks GJK for fewer
+  // separation and step bounds, with as many breakages, the mass exact and no energy created
+  // beyond the solver's bound.
+  DropSpec spec = breaking_scene(3);
+  spec.settings.body_frame_axes = false;
+  const DropResult world_axes = run_drop(spec, 2);
+  spec.settings.body_frame_axes = true;
+  const DropResult body_axes = run_drop(spec, 2);
+  int broken[2] = {0, 0};
+  for (size_t k = 0; k < body_axes.particles.size(); ++k) {
+    broken[0] += world_axes.particles[k].broken;
+    broken[1] += body_axes.particles[k].broken;
+  }
+  ASSERT_GT(broken[1], 0);
+  EXPECT_LE(std::abs(broken[0] - broken[1]), 1);  // two runs that differ: a borderline particle may flip
+  const auto queries = [](const DropResult& r) { return r.timing.pairs_probed + r.timing.step_bound_probes; };
+  std::printf("GJK queries: world-frame axes %llu, body-frame axes %llu\n", static_cast<unsigned long long>(queries(world_axes)),
+              static_cast<unsigned long long>(queries(body_axes)));
+  EXPECT_LT(queries(body_axes), queries(world_axes));
+  EXPECT_LT(body_axes.max_mass_error_relative, 1e-12);
+  EXPECT_LT(body_axes.kinetic_energy_created, 1e-3 * body_axes.impact_energy);
+}
+
 TEST(Followup, CollectedProgenyIsTheSpawnedProgeny) {
   // Collecting the progeny as spawned (no Bullet bodies) records the same fragments (sizes,
   // masses, positions, velocities) as building them, with the mass ledger exact.

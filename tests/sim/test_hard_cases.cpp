@@ -257,12 +257,28 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // manifolds are created later and hold no band points, which changes the solver's batches
   // and order and which points a full manifold keeps (with it off the previous value
   // 0x59e02a6167350eec comes out).
+  // 2026-12-20 (seventh pass): a pair's separating axis is kept in the frame of its first body
+  // (body_frame_axes), so fragments turning together keep their gap along it: fewer GJK
+  // queries and other skip decisions inside the band and other refined gaps, hence other
+  // manifolds and steps (with it off the previous value 0x50e6d499e51a4c31 comes out, below).
+  EXPECT_EQ(a.state_hash, 0xa13e484e96a0f725ULL) << std::hex << a.state_hash;
+}
+
+TEST(Determinism, WorldFrameAxesKeepThePreviousPinnedHash) {
+  // The seventh pass's other changes (the separation test's fast path ahead of Bullet's
+  // needsCollision on a compact copy of the bodies' centroids, the step bound's compact sweep)
+  // change nothing: with the axes in the world frame the sixth pass's hash comes out.
+  DropSpec spec = small_scene(4);
+  spec.settings.body_frame_axes = false;
+  const DropResult a = run_drop(spec, 1);
+  EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   EXPECT_EQ(a.state_hash, 0x50e6d499e51a4c31ULL) << std::hex << a.state_hash;
 }
 
 TEST(Determinism, NarrowphaseInTheBandKeepsThePreviousPinnedHash) {
   DropSpec spec = small_scene(4);
   spec.settings.skip_band_pairs = false;
+  spec.settings.body_frame_axes = false;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   EXPECT_EQ(a.state_hash, 0x59e02a6167350eecULL) << std::hex << a.state_hash;
@@ -273,6 +289,7 @@ TEST(Determinism, CappedFreeFlightAndPreviousCapKeepTheirPinnedHash) {
   spec.settings.max_time_step = 1e-6;
   spec.settings.max_free_time_step = 1e-6;
   spec.settings.skip_band_pairs = false;
+  spec.settings.body_frame_axes = false;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   EXPECT_EQ(a.state_hash, 0x84e3d715d670be94ULL) << std::hex << a.state_hash;
@@ -284,6 +301,7 @@ TEST(Determinism, PreviousEventPointAndCapKeepTheirPinnedHash) {
   spec.settings.max_time_step = 2e-6;
   spec.settings.max_free_time_step = 2e-6;  // every step capped, as then
   spec.settings.skip_band_pairs = false;
+  spec.settings.body_frame_axes = false;
   EXPECT_EQ(run_drop(spec, 2).state_hash, 0xa8a7aca66e9b79f9ULL);
 }
 
