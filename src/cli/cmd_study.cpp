@@ -32,6 +32,7 @@ struct StudyOptions {
   bool force = false;
   bool followup = false;
   std::string after = "2 ms";
+  int repeats = 1;
 };
 
 int run_followup_study(const StudyOptions& o, const std::vector<model::Material>& mats);
@@ -142,6 +143,7 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
   j["mode"] = "followup";
   j["after_s"] = after;
   j["particles_per_material"] = o.particles;
+  j["repeats"] = o.repeats;
   j["tolerances"] = {{"psd_points", kTolPsdPoints},
                      {"secondary_events_relative", kTolSecondaryEvents},
                      {"secondary_energy_relative", kTolSecondaryEnergy},
@@ -165,13 +167,43 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
       << rt.secondary_events << ",0,0," << rt.secondary_energy << ",0,0," << rt.rebreaks << ",0," << rt.kinetic_end << ",0,"
       << rt.created << "," << rt.created / rt.impact << "," << rt.mass_error << "," << rt.face_on_error << ",0\n";
   std::vector<double> cost, err;
+  std::vector<FollowStats> totals;
+  std::vector<FollowErrors> errors;
+  for (size_t i = 0; i < grid.size(); ++i) {
+    std::cerr << "study --followup: " << grid[i].name << "\n";
+    const std::vector<FollowStats> st = followup(mats, grid[i].settings, after);
+    errors.push_back(study::compare(st, ref));
+    totals.push_back(study::totals(st));
+  }
+  // --repeats: the settings' runs again, round after round over the grid (so a slow spell of
+  // the machine falls on every setting alike); each run must reproduce the first one's results
+  // exactly (same seed, same binary), and a setting's CPU time is the median of its runs.
+  std::vector<std::vector<double>> cpu_runs(grid.size());
+  for (size_t i = 0; i < grid.size(); ++i) cpu_runs[i].push_back(totals[i].cpu);
+  for (int r = 1; r < o.repeats; ++r) {
+    for (size_t i = 0; i < n_settings; ++i) {
+      std::cerr << "study --followup: repeat " << r + 1 << " of " << o.repeats << ": " << grid[i].name << "\n";
+      const FollowStats t = study::totals(followup(mats, grid[i].settings, after));
+      const FollowStats& t0 = totals[i];
+      if (t.steps != t0.steps || t.secondary_events != t0.secondary_events || t.secondary_energy != t0.secondary_energy ||
+          t.kinetic_end != t0.kinetic_end || t.rebreaks != t0.rebreaks) {
+        throw std::runtime_error("study --followup: a repeated run of '" + grid[i].name +
+                                 "' did not reproduce the first run's results (nondeterminism)");
+      }
+      cpu_runs[i].push_back(t.cpu);
+    }
+  }
+  for (size_t i = 0; i < grid.size(); ++i) {
+    std::vector<double> v = cpu_runs[i];
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    totals[i].cpu = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  }
   for (size_t i = 0; i < grid.size(); ++i) {
     const FollowConfig& c = grid[i];
     const bool noise_floor = i >= n_settings;
-    std::cerr << "study --followup: " << c.name << "\n";
-    const std::vector<FollowStats> st = followup(mats, c.settings, after);
-    const FollowErrors e = study::compare(st, ref);
-    const FollowStats t = study::totals(st);
+    const FollowErrors& e = errors[i];
+    const FollowStats& t = totals[i];
     csv << '"' << c.name << "\"," << t.wall << "," << t.cpu << "," << t.broken_first << "," << t.steps << "," << e.psd << ","
         << t.secondary_events << "," << e.events << "," << e.events_noise << "," << t.secondary_energy << "," << e.energy << ","
         << e.energy_noise << "," << t.rebreaks << "," << e.rebreaks << "," << t.kinetic_end << "," << e.kinetic << ","
@@ -179,6 +211,7 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
     j["configs"].push_back({{"config", c.name},
                             {"wall_seconds", t.wall},
                             {"cpu_seconds", t.cpu},
+                            {"cpu_seconds_runs", cpu_runs[i]},
                             {"broken_first_impact", t.broken_first},
                             {"steps", t.steps},
                             {"psd_gap_points", e.psd},
@@ -247,6 +280,11 @@ void add_study_command(CLI::App& app, int& exit_code) {
               "Follow-up mode: drops at P0 = 50 % followed for --after past the first impact, each setting "
               "against a reference with a 10x smaller step bound");
   c->add_option("--after", o->after, "Follow-up time after the first impact (--followup)")->capture_default_str();
+  c->add_option("--repeats", o->repeats,
+                "Runs of each setting (--followup), round after round; its CPU time is their median (the results must "
+                "repeat exactly)")
+      ->check(integer_in(1, 100))
+      ->capture_default_str();
   c->callback([o, &exit_code] { exit_code = run(*o); });
 }
 

@@ -698,7 +698,10 @@ struct Lane::Impl {
     e.dc = a.c - b.c;
     e.turned_a = a.turned;
     e.turned_b = b.turned;
-    e.budget = d >= 0 ? d + a.turned * a.radius + b.turned * b.radius - e.need : -INFINITY;
+    // A bound that does not exceed `need` (the narrowphase runs) gets no budget: the rewritten
+    // sum could round to a tiny positive room at an unchanged pose, and the fast path must not
+    // skip a pair whose manifold the narrowphase may just have filled.
+    e.budget = d > e.need ? d + a.turned * a.radius + b.turned * b.radius - e.need : -INFINITY;
   }
   // Raw-hull distance by GJK (as btConvexConvexAlgorithm measures it: margins added back, a
   // box's margin is inside its extents); -1 when the hulls overlap or GJK gives no answer.
@@ -812,7 +815,7 @@ struct Lane::Impl {
     const double need = (band ? 0.0 : m->getContactBreakingThreshold() * (1 + 1e-6)) + rounding * (a.radius + b.radius);
     if (need != e.need) {  // the first visit (need is a constant of the pair)
       e.need = need;
-      if (e.distance >= 0) e.budget = e.distance + e.turned_a * a.radius + e.turned_b * b.radius - need;
+      e.budget = e.distance > need ? e.distance + e.turned_a * a.radius + e.turned_b * b.radius - need : -INFINITY;
     }
     if (bound_exceeds(e, a.c, a.turned * a.radius, b.c, b.turned * b.radius)) return skip();
     double d = A && B ? (a.c - b.c).length() - a.radius - b.radius : -1.0;
@@ -875,19 +878,23 @@ struct Lane::Impl {
     Impl* self = static_cast<Impl*>(static_cast<LaneDispatcher&>(d).lane);
     // The separation test's fast path first (see separated()): a pair it skips is skipped
     // whether or not Bullet would collide it, with nothing to refresh.
-    auto* o0 = static_cast<btCollisionObject*>(pair.m_pProxy0->m_clientObject);
-    auto* o1 = static_cast<btCollisionObject*>(pair.m_pProxy1->m_clientObject);
+    // (Counted as skipped even when both bodies sleep and Bullet would not collide them.)
     auto skipped = [&] {
       ++self->timing.pairs_skipped;
       if (self->verify_skips) {
         ++self->timing.skips_verified;
-        if (!(gjk_distance(o0, o1) > 0)) ++self->timing.skip_violations;
+        const auto* a = static_cast<const btCollisionObject*>(pair.m_pProxy0->m_clientObject);
+        if (!(gjk_distance(a, static_cast<const btCollisionObject*>(pair.m_pProxy1->m_clientObject)) > 0)) {
+          ++self->timing.skip_violations;
+        }
       }
     };
     if (const auto* f = reinterpret_cast<const PairBound*>(pair.m_internalInfo1); f && !f->points && self->fast_skip(*f)) {
       skipped();
       return;
     }
+    auto* o0 = static_cast<btCollisionObject*>(pair.m_pProxy0->m_clientObject);
+    auto* o1 = static_cast<btCollisionObject*>(pair.m_pProxy1->m_clientObject);
     if (!d.needsCollision(o0, o1)) return;
     btCollisionObjectWrapper w0(nullptr, o0->getCollisionShape(), o0, o0->getWorldTransform(), -1, -1);
     btCollisionObjectWrapper w1(nullptr, o1->getCollisionShape(), o1, o1->getWorldTransform(), -1, -1);
@@ -1088,8 +1095,8 @@ struct Lane::Impl {
       it.rel = (it.v - v_mean).length() + it.wr;
     }
     // The sweep visits the items in order of their lower x bound (ties by id) and reads, for
-    // every candidate pair, only a compact copy of what its first filters need (one cache line
-    // per item, in that order); the filters are exact and independent, so their order does not
+    // every candidate pair, only a compact copy of what its first filters need (72 bytes per
+    // item, in that order); the filters are exact and independent, so their order does not
     // change the result.
     order.resize(items.size());
     for (size_t k = 0; k < items.size(); ++k) order[k] = k;
@@ -1221,6 +1228,9 @@ struct Lane::Impl {
         << "lower min_time_step)";
       throw InputError(m.str());
     }
+    // The separation test's fast path reads these during this step's collision detection: one
+    // internal Bullet step per Lane::step (stepSimulation(dt, 0)), at these poses. (Sub-steps or
+    // another collision pass would need them rewritten first.)
     fast_sides.resize(static_cast<size_t>(next_id) + 1);
     for (auto& b : bodies) {
       if (b->ballistic) continue;

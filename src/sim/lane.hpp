@@ -69,7 +69,9 @@ struct LaneTiming {
   double bullet = 0.0, breakage = 0.0, fragmenter = 0.0;
   /// Parts of `bullet`: collision detection (broadphase + narrowphase) and the constraint solver.
   double collision = 0.0, solver = 0.0;
-  /// Narrowphase calls made and skipped by the separation bound (unit: count).
+  /// Narrowphase calls made and skipped by the separation bound (unit: count). Since the
+  /// seventh pass the fast path decides before Bullet's needsCollision, so pairs of two
+  /// sleeping bodies that it skips are counted as skipped too.
   std::uint64_t pairs_processed = 0, pairs_skipped = 0;
   /// GJK distance queries made to refresh the separation bounds (unit: count).
   std::uint64_t pairs_probed = 0;

@@ -1,5 +1,6 @@
 // End-to-end tests of the breaksim executable: output format and exit codes.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <array>
 #include <filesystem>
@@ -364,7 +365,8 @@ TEST(CliValidate, ReducedValidationHasTheStructureAndIsConsistentWithTheModel) {
 
 TEST(CliStudy, FollowupModeComparesEverySettingWithTheReference) {
   const std::string dir = temp_dir("study_followup");
-  ASSERT_EQ(run("study --followup --materials copper_ore --particles 2 --after 0.1ms --out " + dir).code, 0);
+  // Two runs of each setting: they must repeat exactly, and a setting's CPU time is their median.
+  ASSERT_EQ(run("study --followup --materials copper_ore --particles 2 --after 0.1ms --repeats 2 --out " + dir).code, 0);
   const auto rows = lines(read_text(dir + "/study.csv"));
   ASSERT_GE(rows.size(), 4u);
   EXPECT_EQ(rows[0].substr(0, 64), "config,wall_seconds,cpu_seconds,broken_first_impact,steps,psd_ga");
@@ -373,8 +375,14 @@ TEST(CliStudy, FollowupModeComparesEverySettingWithTheReference) {
   const auto j = read_text(dir + "/study.json");
   for (const char* key :
        {"\"followup\"", "\"tolerances\"", "\"reference\"", "\"pareto_front\"", "default_on_pareto_front", "secondary_events",
-        "rebreaks", "kinetic_energy_end_J", "energy_created_relative", "mass_error_relative"}) {
+        "rebreaks", "kinetic_energy_end_J", "energy_created_relative", "mass_error_relative", "\"repeats\": 2"}) {
     EXPECT_NE(j.find(key), std::string::npos) << key;
+  }
+  {
+    const auto js = nlohmann::json::parse(j);
+    const auto& runs = js["configs"][0]["cpu_seconds_runs"];
+    ASSERT_EQ(runs.size(), 2u);
+    EXPECT_NEAR(js["configs"][0]["cpu_seconds"].get<double>(), 0.5 * (runs[0].get<double>() + runs[1].get<double>()), 1e-12);
   }
   // The reference takes about ten times the steps of the default.
   auto steps = [&](const std::string& row) {
@@ -386,6 +394,7 @@ TEST(CliStudy, FollowupModeComparesEverySettingWithTheReference) {
   EXPECT_GT(steps(rows[1]), 5 * steps(rows[2]));
   EXPECT_EQ(run("study --followup --after 0ms --out " + dir + "_x").code, 2);
   EXPECT_EQ(run("study --followup --after 2kg --out " + dir + "_x").code, 2);
+  EXPECT_EQ(run("study --followup --repeats 0 --out " + dir + "_x").code, 2);
   EXPECT_FALSE(std::filesystem::exists(dir + "_x"));
   std::filesystem::remove_all(dir);
 }

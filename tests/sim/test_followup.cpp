@@ -279,6 +279,7 @@ TEST(Followup, BodiesTurningTogetherKeepTheirGapAlongABodyFrameAxis) {
     SimSettings s;
     s.body_frame_axes = body_frame == 1;
     s.gravity = 0.0;
+    s.max_time_step = 1e-6;
     s.max_free_time_step = s.max_time_step;  // capped steps: 100 of them
     Lane lane(scene::load_material("copper_ore"), s, 5, AnvilDefinition::none());
     const double half = 0.5e-3, gap = 5e-6;
@@ -297,18 +298,19 @@ TEST(Followup, BodiesTurningTogetherKeepTheirGapAlongABodyFrameAxis) {
     while (lane.time() < 1e-4) lane.step(1.0);  // 0.2 rad
     const LaneTiming& t = lane.timing();
     probes[body_frame] = t.pairs_probed + t.step_bound_probes;
-    EXPECT_EQ(t.pairs_processed, 0u) << body_frame;  // never touching: every call skipped
-    EXPECT_GT(t.skips_verified, 50u) << body_frame;
+    EXPECT_EQ(t.pairs_processed, 0u) << body_frame;          // never touching: every call skipped
+    EXPECT_EQ(t.pairs_skipped, lane.steps()) << body_frame;  // one broadphase pair, every step
+    EXPECT_EQ(t.skips_verified, t.pairs_skipped) << body_frame;
     EXPECT_EQ(t.skip_violations, 0u) << body_frame;
   }
-  EXPECT_LE(probes[1], 3u);
-  EXPECT_GT(probes[0], 10 * probes[1]);
+  EXPECT_EQ(probes[1], 1u);  // the first GJK gave the axis
+  EXPECT_GT(probes[0], 10u);
 }
 
 TEST(Followup, BodyFrameAxesKeepTheOutcomesWithFewerGjkQueries) {
   // With the separating axes in the first body's frame the breaking scene asks GJK for fewer
-  // separation and step bounds, with as many breakages, the mass exact and no energy created
-  // beyond the solver's bound.
+  // separation and step bounds, with as many breakages (within one), the mass exact and no
+  // energy created beyond the solver's bound.
   DropSpec spec = breaking_scene(3);
   spec.settings.body_frame_axes = false;
   const DropResult world_axes = run_drop(spec, 2);
