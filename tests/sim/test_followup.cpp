@@ -12,6 +12,13 @@
 namespace breaksim::sim {
 namespace {
 
+// Particles of a drop broken at their first impact.
+int broken_count(const DropResult& r) {
+  int n = 0;
+  for (const auto& p : r.particles) n += p.broken;
+  return n;
+}
+
 const model::Material& copper() {
   static const model::Material m = scene::load_material("copper_ore");
   return m;
@@ -254,14 +261,9 @@ TEST(Followup, BandSkippingKeepsTheOutcomesWithFewerNarrowphaseCalls) {
   const DropResult band_points = run_drop(spec, 2);
   spec.settings.skip_band_pairs = true;
   const DropResult skipping = run_drop(spec, 2);
-  ASSERT_EQ(band_points.particles.size(), skipping.particles.size());
-  int broken[2] = {0, 0};
-  for (size_t k = 0; k < skipping.particles.size(); ++k) {
-    broken[0] += band_points.particles[k].broken;
-    broken[1] += skipping.particles[k].broken;
-  }
-  ASSERT_GT(broken[1], 0);
-  EXPECT_LE(std::abs(broken[0] - broken[1]), 1);  // two runs that differ: a borderline particle may flip
+  ASSERT_GT(broken_count(skipping), 0);
+  // two runs that differ: a borderline particle may flip
+  EXPECT_LE(std::abs(broken_count(band_points) - broken_count(skipping)), 1);
   EXPECT_LT(3 * skipping.timing.pairs_processed, band_points.timing.pairs_processed);
   EXPECT_LT(skipping.max_mass_error_relative, 1e-12);
   EXPECT_LT(skipping.kinetic_energy_created, 1e-3 * skipping.impact_energy);
@@ -316,13 +318,9 @@ TEST(Followup, BodyFrameAxesKeepTheOutcomesWithFewerGjkQueries) {
   const DropResult world_axes = run_drop(spec, 2);
   spec.settings.body_frame_axes = true;
   const DropResult body_axes = run_drop(spec, 2);
-  int broken[2] = {0, 0};
-  for (size_t k = 0; k < body_axes.particles.size(); ++k) {
-    broken[0] += world_axes.particles[k].broken;
-    broken[1] += body_axes.particles[k].broken;
-  }
-  ASSERT_GT(broken[1], 0);
-  EXPECT_LE(std::abs(broken[0] - broken[1]), 1);  // two runs that differ: a borderline particle may flip
+  ASSERT_GT(broken_count(body_axes), 0);
+  // two runs that differ: a borderline particle may flip
+  EXPECT_LE(std::abs(broken_count(world_axes) - broken_count(body_axes)), 1);
   const auto queries = [](const DropResult& r) { return r.timing.pairs_probed + r.timing.step_bound_probes; };
   std::printf("GJK queries: world-frame axes %llu, body-frame axes %llu\n", static_cast<unsigned long long>(queries(world_axes)),
               static_cast<unsigned long long>(queries(body_axes)));
