@@ -17,6 +17,7 @@
 #include "core/output_dir.hpp"
 #include "report/plot.hpp"
 #include "core/size_distribution.hpp"
+#include "core/statistics.hpp"
 #include "core/text.hpp"
 #include "core/units.hpp"
 #include "scene/materials.hpp"
@@ -193,12 +194,7 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
       cpu_runs[i].push_back(t.cpu);
     }
   }
-  for (size_t i = 0; i < grid.size(); ++i) {
-    std::vector<double> v = cpu_runs[i];
-    std::sort(v.begin(), v.end());
-    const size_t n = v.size();
-    totals[i].cpu = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-  }
+  for (size_t i = 0; i < grid.size(); ++i) totals[i].cpu = median(cpu_runs[i]);
   for (size_t i = 0; i < grid.size(); ++i) {
     const FollowConfig& c = grid[i];
     const bool noise_floor = i >= n_settings;

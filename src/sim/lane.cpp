@@ -698,10 +698,14 @@ struct Lane::Impl {
     e.dc = a.c - b.c;
     e.turned_a = a.turned;
     e.turned_b = b.turned;
-    // A bound that does not exceed `need` (the narrowphase runs) gets no budget: the rewritten
-    // sum could round to a tiny positive room at an unchanged pose, and the fast path must not
-    // skip a pair whose manifold the narrowphase may just have filled.
-    e.budget = d > e.need ? d + a.turned * a.radius + b.turned * b.radius - e.need : -INFINITY;
+    set_budget(e, a.radius, b.radius);
+  }
+  // The fast path's budget from the pair's bound, `need` and the sides' radii (sim units). A
+  // bound that does not exceed `need` (the narrowphase runs) gets none: the rewritten sum could
+  // round to a tiny positive room at an unchanged pose, and the fast path must not skip a pair
+  // whose manifold the narrowphase may just have filled.
+  static void set_budget(PairBound& e, double radius_a, double radius_b) {
+    e.budget = e.distance > e.need ? e.distance + e.turned_a * radius_a + e.turned_b * radius_b - e.need : -INFINITY;
   }
   // Raw-hull distance by GJK (as btConvexConvexAlgorithm measures it: margins added back, a
   // box's margin is inside its extents); -1 when the hulls overlap or GJK gives no answer.
@@ -815,7 +819,7 @@ struct Lane::Impl {
     const double need = (band ? 0.0 : m->getContactBreakingThreshold() * (1 + 1e-6)) + rounding * (a.radius + b.radius);
     if (need != e.need) {  // the first visit (need is a constant of the pair)
       e.need = need;
-      e.budget = e.distance > need ? e.distance + e.turned_a * a.radius + e.turned_b * b.radius - need : -INFINITY;
+      set_budget(e, a.radius, b.radius);
     }
     if (bound_exceeds(e, a.c, a.turned * a.radius, b.c, b.turned * b.radius)) return skip();
     double d = A && B ? (a.c - b.c).length() - a.radius - b.radius : -1.0;
