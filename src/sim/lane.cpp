@@ -8,11 +8,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <deque>
 #include <map>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
-#include <unordered_map>
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
@@ -57,11 +57,20 @@ public:
   }
 };
 
-// A dispatcher that knows its lane (for the near callback; no global state).
+// A dispatcher that knows its lane (for the near callback; no global state) and may run the
+// pass over the broadphase pairs itself (`dispatch_all`, else Bullet's).
 class LaneDispatcher : public btCollisionDispatcher {
 public:
   explicit LaneDispatcher(btCollisionConfiguration* c) : btCollisionDispatcher(c) {}
   void* lane = nullptr;
+  void (*dispatch_all)(LaneDispatcher&, btOverlappingPairCache&, const btDispatcherInfo&) = nullptr;
+  void dispatchAllCollisionPairs(btOverlappingPairCache* cache, const btDispatcherInfo& info, btDispatcher* d) override {
+    if (dispatch_all && !info.m_deterministicOverlappingPairs) {
+      dispatch_all(*this, *cache, info);
+    } else {
+      btCollisionDispatcher::dispatchAllCollisionPairs(cache, info, d);
+    }
+  }
 };
 
 // Rotation angle between two orientations (rad), rounded up.
@@ -69,11 +78,6 @@ double rotation_angle(const btQuaternion& a, const btQuaternion& b) {
   const btQuaternion r = a.inverse() * b;
   const double xyz = std::sqrt(r.x() * r.x() + r.y() * r.y() + r.z() * r.z());
   return 2.0 * std::atan2(xyz, std::abs(r.w())) * (1 + 1e-12) + 1e-15;
-}
-
-std::uint64_t pair_key(int a, int b) {
-  if (a > b) std::swap(a, b);
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a + 1)) << 32) | static_cast<std::uint32_t>(b + 1);
 }
 
 }  // namespace
@@ -124,7 +128,7 @@ struct Lane::Impl {
   btDbvtBroadphase broadphase;
   btSequentialImpulseConstraintSolver solver;
   TimedWorld world{&dispatcher, &broadphase, &solver, &config};
-  // Per pair of bodies (key: pair_key of the ids, the anvil -1): a lower bound on the distance
+  // Per pair of bodies (found by their ids, the anvil -1: find_pair): a lower bound on the distance
   // of the raw hulls at a reference pose, with the centroids and accumulated rotations then,
   // side a the body with the smaller id (the anvil first). What the separation test's fast path
   // reads comes first, in one cache line.
@@ -153,7 +157,38 @@ struct Lane::Impl {
     double turned_r = 0.0;  // angle turned x radius
   };
   std::vector<FastSide> fast_sides;
-  std::unordered_map<std::uint64_t, PairBound> pair_bounds;
+  // The pairs' entries: one per pair of ids, made when first needed, never erased, kept in place
+  // (the broadphase pairs keep pointers to theirs).
+  std::deque<PairBound> pair_store;
+  // Where a pair's entry is, by the pair's lower id + 1 (the anvil, -1, at 0): the larger ids it
+  // has an entry with (sorted) and the entries, side by side.
+  struct PairIndex {
+    std::vector<int> hi;
+    std::vector<PairBound*> entry;
+  };
+  std::vector<PairIndex> pair_index;
+  // The entry of the pair (a, b) of body ids (the anvil -1), or null when it has none.
+  PairBound* find_pair(int a, int b) const {
+    if (a > b) std::swap(a, b);
+    const size_t k = static_cast<size_t>(a + 1);
+    if (k >= pair_index.size()) return nullptr;
+    const PairIndex& x = pair_index[k];
+    const auto it = std::lower_bound(x.hi.begin(), x.hi.end(), b);
+    return it != x.hi.end() && *it == b ? x.entry[static_cast<size_t>(it - x.hi.begin())] : nullptr;
+  }
+  // The entry of the pair (a, b), made if it has none.
+  PairBound& pair_entry(int a, int b) {
+    if (PairBound* e = find_pair(a, b)) return *e;
+    if (a > b) std::swap(a, b);
+    const size_t k = static_cast<size_t>(a + 1);
+    if (k >= pair_index.size()) pair_index.resize(k + 1);
+    PairIndex& x = pair_index[k];
+    const auto at = std::lower_bound(x.hi.begin(), x.hi.end(), b) - x.hi.begin();
+    PairBound& e = pair_store.emplace_back();
+    x.hi.insert(x.hi.begin() + at, b);
+    x.entry.insert(x.entry.begin() + at, &e);
+    return e;
+  }
   btManifoldArray manifold_scratch;
   std::unique_ptr<btBoxShape> anvil_shape;
   std::unique_ptr<btRigidBody> anvil;
@@ -191,6 +226,7 @@ struct Lane::Impl {
     si.m_leastSquaresResidualThreshold = std::pow(units::velocity_to_sim(s.solver_tolerance), 2);
     dispatcher.lane = this;
     dispatcher.setNearCallback(&Impl::near_callback);
+    dispatcher.dispatch_all = &Impl::dispatch_all;
     if (with_anvil) {
       const double h = units::length_to_sim(half);
       // Top face at z = 0; thickness h/2.
@@ -775,10 +811,10 @@ struct Lane::Impl {
     const Body* B = static_cast<const Body*>(o1->getUserPointer());
     if ((!A || !B) && anvil_mass > 0) return false;  // a moving anvil: no bound
     // The broadphase pair keeps a pointer to its entry (its user data, moved with the pair;
-    // entries are never erased and unordered_map keeps them in place), found once per pair.
+    // entries are never erased and pair_store keeps them in place), found once per pair.
     auto*& slot = reinterpret_cast<PairBound*&>(pair.m_internalInfo1);
     if (!slot) {
-      slot = &pair_bounds[pair_key(object_id(o0), object_id(o1))];
+      slot = &pair_entry(object_id(o0), object_id(o1));
       slot->lo = object_id(lo_obj);
       slot->hi = object_id(hi_obj);
     }
@@ -877,6 +913,27 @@ struct Lane::Impl {
     if (e.axis.isZero()) return -1.0;
     return axis_gap(*lo, *hi, axis_world(e, *lo));
   }
+  // The pass over the broadphase pairs: Bullet's (the near callback for every pair, in the
+  // cache's order; none is removed, as the near callback never asks for it), with what the
+  // separation test's fast path reads fetched ahead: a pair's entry some pairs ahead, its two
+  // sides fewer pairs ahead, once the entry has arrived. The order of the calls, so every
+  // result, is Bullet's.
+  static void dispatch_all(LaneDispatcher& d, btOverlappingPairCache& cache, const btDispatcherInfo& info) {
+    const Impl* self = static_cast<const Impl*>(d.lane);
+    btBroadphasePair* pairs = cache.getOverlappingPairArrayPtr();
+    const int n = cache.getNumOverlappingPairs();
+    constexpr int kEntryAhead = 16, kSidesAhead = 8;
+    for (int i = 0; i < n; ++i) {
+      if (i + kEntryAhead < n) __builtin_prefetch(pairs[i + kEntryAhead].m_internalInfo1);
+      if (i + kSidesAhead < n) {
+        if (const auto* f = static_cast<const PairBound*>(pairs[i + kSidesAhead].m_internalInfo1)) {
+          __builtin_prefetch(&self->fast_sides[static_cast<size_t>(f->lo + 1)]);
+          __builtin_prefetch(&self->fast_sides[static_cast<size_t>(f->hi + 1)]);
+        }
+      }
+      near_callback(pairs[i], d, info);
+    }
+  }
   // Bullet's default near callback with the separation bound in front of the narrowphase.
   static void near_callback(btBroadphasePair& pair, btCollisionDispatcher& d, const btDispatcherInfo& info) {
     Impl* self = static_cast<Impl*>(static_cast<LaneDispatcher&>(d).lane);
@@ -935,7 +992,7 @@ struct Lane::Impl {
     Body* lo = A.id < B.id ? &A : &B;
     Body* hi = lo == &A ? &B : &A;
     if (in_contact.count({lo->id, hi->id})) return g;
-    PairBound& e = pair_bounds[pair_key(lo->id, hi->id)];
+    PairBound& e = pair_entry(lo->id, hi->id);
     if (!e.axis.isZero()) {
       g = std::max(g, axis_gap(*lo, *hi, axis_world(e, *lo)));
       if (!(step_of(g) < dt_limit)) return g;
@@ -1002,13 +1059,59 @@ struct Lane::Impl {
     int id = 0;
   };
   std::vector<Item> items;  // reused between steps
-  // pair_steps' sweep: the items' order by lower x bound, and what its first filters read.
+  // pair_steps' sweep: the items' order by lower x bound, and what its first filters read, one
+  // array per quantity in that order (the filters run over a block of candidates at a time).
   struct Sweep {
-    double lo, x, y, z, r, speed, rel, fa;
-    bool active;
+    std::vector<double> lo, x, y, z, r, speed, rel, fa;
+    std::vector<double> active;  // 1 or 0
+    std::vector<double> keep;    // a block's filter results: nonzero where a pair passed
+    void resize(size_t n) {
+      for (auto* v : {&lo, &x, &y, &z, &r, &speed, &rel, &fa, &active, &keep}) v->resize(n);
+    }
   };
   std::vector<size_t> order;
-  std::vector<Sweep> sweep;
+  Sweep sweep;
+  // The sweep's first filters for item i against the items i + 1 .. e - 1 (in x order) at once,
+  // branch-free (the compiler vectorises it); keep[j - i - 1] is nonzero for the pairs that pass:
+  //   one of the two is active;
+  //   the box test (|dy|, |dz| within the radii plus the reach over the horizon);
+  //   not beyond the reach by a clear margin (squared centroid distance, no square root; the
+  //   exact sphere test follows for the pairs that pass);
+  //   not rejected by the exact filter on rel at `rel_dt` (a step at least the current one, or
+  //   infinity for none: the filter rejects fewer pairs at a longer step, and it runs again at
+  //   the current step for the pairs that pass).
+  // Every rejection here is one the sweep's exact filters make (the same expressions in the same
+  // order, so the same values), so the pairs that reach them, and their order, are those of a
+  // plain loop over the candidates.
+  static void sweep_block(Sweep& S, size_t i, size_t e, double g_free, double horizon, double rel_dt) {
+    const double xa = S.x[i], ya = S.y[i], za = S.z[i], ra = S.r[i], sa = S.speed[i], act = S.active[i];
+    const double rela = S.rel[i], faa = S.fa[i];
+    const double* __restrict x = S.x.data();
+    const double* __restrict y = S.y.data();
+    const double* __restrict z = S.z.data();
+    const double* __restrict r = S.r.data();
+    const double* __restrict speed = S.speed.data();
+    const double* __restrict active = S.active.data();
+    const double* __restrict rel = S.rel.data();
+    const double* __restrict fa = S.fa.data();
+    double* __restrict keep = S.keep.data();
+    for (size_t j = i + 1; j < e; ++j) {
+      const double g_rel = act != active[j] ? g_free : 0.0;
+      const double reach = (sa + speed[j] + g_rel) * horizon;
+      const double rr = ra + r[j] + reach;
+      const double dx = xa - x[j], dy = ya - y[j], dz = za - z[j];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      const double far = rr * (1 + 1e-12);  // far beyond the rounding of |dc| - r_A - r_B
+      const double a = faa < fa[j] ? faa : fa[j];
+      double k = act + active[j] > 0 ? 1.0 : 0.0;
+      k = std::fabs(dy) > rr ? 0.0 : k;
+      k = std::fabs(dz) > rr ? 0.0 : k;
+      k = d2 > far * far ? 0.0 : k;
+      k = a >= rel_dt * (rela + rel[j]) * (1 + 1e-9) ? 0.0 : k;
+      keep[j - i - 1] = k;
+    }
+  }
+
   double own_step(const Body& b, const btVector3& v, const btVector3& w) const {
     const double size = units::length_to_sim(b.size);
     const double u = v.length() + 0.5 * size * w.length();
@@ -1108,28 +1211,40 @@ struct Lane::Impl {
       const Item &P = items[p], &Q = items[q];
       return P.lo < Q.lo || (P.lo == Q.lo && P.id < Q.id);
     });
-    sweep.resize(items.size());
-    for (size_t k = 0; k < items.size(); ++k) {
+    const size_t n = items.size();
+    sweep.resize(n);
+    for (size_t k = 0; k < n; ++k) {
       const Item& it = items[order[k]];
-      sweep[k] = {it.lo, it.c.x(), it.c.y(), it.c.z(), it.r, it.speed, it.rel, it.fa, it.active};
+      sweep.lo[k] = it.lo;
+      sweep.x[k] = it.c.x();
+      sweep.y[k] = it.c.y();
+      sweep.z[k] = it.c.z();
+      sweep.r[k] = it.r;
+      sweep.speed[k] = it.speed;
+      sweep.rel[k] = it.rel;
+      sweep.fa[k] = it.fa;
+      sweep.active[k] = it.active ? 1.0 : 0.0;
     }
-    for (size_t i = 0; i < items.size(); ++i) {
+    const Sweep& S = sweep;
+    for (size_t i = 0; i < n; ++i) {
       const Item& A = items[order[i]];
-      const Sweep& SA = sweep[i];
-      for (size_t j = i + 1; j < items.size() && sweep[j].lo <= A.hi; ++j) {
-        const Sweep& SB = sweep[j];
-        if (!SA.active && !SB.active) continue;
-        // A sleeping body does not fall: an active one closes on it by gravity too (free steps).
-        const double g_rel = SA.active != SB.active ? g_free : 0.0;
-        const double reach = (SA.speed + SB.speed + g_rel) * horizon;
-        const double rr = SA.r + SB.r + reach;
-        if (std::abs(SA.y - SB.y) > rr || std::abs(SA.z - SB.z) > rr) continue;  // cheap box test first
+      // The candidates: the items after i whose lower x bound is at most A's upper one.
+      const size_t end = static_cast<size_t>(
+          std::upper_bound(S.lo.begin() + static_cast<std::ptrdiff_t>(i) + 1, S.lo.end(), A.hi) - S.lo.begin());
+      sweep_block(sweep, i, end, g_free, horizon, dt <= cap ? dt : INFINITY);
+      for (size_t j = i + 1; j < end; ++j) {
+        if (S.keep[j - i - 1] == 0.0) continue;
+        // Passed in sweep_block: one of the two is active, and the box test (|dy|, |dz| at most
+        // the radii plus the reach). A sleeping body does not fall: an active one closes on it by
+        // gravity too (free steps).
+        const double g_rel = S.active[i] != S.active[j] ? g_free : 0.0;
+        const double reach = (S.speed[i] + S.speed[j] + g_rel) * horizon;
         // Exact filter, once the step is at most the cap: the pair's step is at least
         // min(cap, a / U) with U <= |v_A - v_B| + |w_A| r_A + |w_B| r_B <= rel_A + rel_B, so a
         // pair with a >= dt (rel_A + rel_B) cannot lower dt (a small factor covers rounding).
-        if (dt <= cap && std::min(SA.fa, SB.fa) >= dt * (SA.rel + SB.rel) * (1 + 1e-9)) continue;
-        const btVector3 dc(SA.x - SB.x, SA.y - SB.y, SA.z - SB.z);  // A.c - B.c
-        const double sphere_gap = dc.length() - SA.r - SB.r;
+        if (dt <= cap && std::min(S.fa[i], S.fa[j]) >= dt * (S.rel[i] + S.rel[j]) * (1 + 1e-9)) continue;
+        const btVector3 dc(S.x[i] - S.x[j], S.y[i] - S.y[j], S.z[i] - S.z[j]);  // A.c - B.c
+        const double sphere_gap = dc.length() - S.r[i] - S.r[j];
         if (sphere_gap > reach) continue;  // cannot meet within the horizon
         const Item& B = items[order[j]];
         const btVector3 dv = A.v - B.v;
@@ -1167,11 +1282,10 @@ struct Lane::Impl {
         if (!(pair_dt < dt)) continue;
         double g = g0;
         if (s.skip_separated_pairs) {
-          const auto e = pair_bounds.find(pair_key(A.id, B.id));
-          if (e != pair_bounds.end()) {
+          if (const PairBound* e = find_pair(A.id, B.id)) {
             // The entry's sides are in id order (see separated()).
             const Side sa{A.c, A.b->turned, A.r}, sb{B.c, B.b->turned, B.r};
-            g = std::max(g, A.id < B.id ? bound_now(e->second, sa, sb) : bound_now(e->second, sb, sa));
+            g = std::max(g, A.id < B.id ? bound_now(*e, sa, sb) : bound_now(*e, sb, sa));
             if (g > g0) pair_dt = pair_step(g);
           }
         }
