@@ -40,6 +40,7 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
 
 int run(const StudyOptions& o) {
   if (o.particles < 1 || o.energy_count < 1) throw InputError("--particles and --energy-count must be at least 1");
+  if (o.repeats != 1 && !o.followup) throw InputError("--repeats: only with --followup");
   std::vector<model::Material> mats;
   for (const std::string& item : split_list(o.materials, "--materials")) mats.push_back(scene::load_material(item));
   if (o.followup) return run_followup_study(o, mats);
@@ -179,22 +180,11 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
   // --repeats: the settings' runs again, round after round over the grid (so a slow spell of
   // the machine falls on every setting alike); each run must reproduce the first one's results
   // exactly (same seed, same binary), and a setting's CPU time is the median of its runs.
-  std::vector<std::vector<double>> cpu_runs(grid.size());
-  for (size_t i = 0; i < grid.size(); ++i) cpu_runs[i].push_back(totals[i].cpu);
-  for (int r = 1; r < o.repeats; ++r) {
-    for (size_t i = 0; i < n_settings; ++i) {
-      std::cerr << "study --followup: repeat " << r + 1 << " of " << o.repeats << ": " << grid[i].name << "\n";
-      const FollowStats t = study::totals(followup(mats, grid[i].settings, after));
-      const FollowStats& t0 = totals[i];
-      if (t.steps != t0.steps || t.secondary_events != t0.secondary_events || t.secondary_energy != t0.secondary_energy ||
-          t.kinetic_end != t0.kinetic_end || t.rebreaks != t0.rebreaks) {
-        throw std::runtime_error("study --followup: a repeated run of '" + grid[i].name +
-                                 "' did not reproduce the first run's results (nondeterminism)");
-      }
-      cpu_runs[i].push_back(t.cpu);
-    }
-  }
-  for (size_t i = 0; i < grid.size(); ++i) totals[i].cpu = median(cpu_runs[i]);
+  const std::vector<std::vector<double>> cpu_runs = study::repeat_followup(
+      grid, n_settings, o.repeats, totals, [&](const sim::SimSettings& s) { return followup(mats, s, after); },
+      [&](int r, const std::string& name) {
+        std::cerr << "study --followup: repeat " << r << " of " << o.repeats << ": " << name << "\n";
+      });
   for (size_t i = 0; i < grid.size(); ++i) {
     const FollowConfig& c = grid[i];
     const bool noise_floor = i >= n_settings;

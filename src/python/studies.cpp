@@ -200,7 +200,7 @@ void bind_studies(py::module_& m, SceneFromDict scene_from_dict, Interruptible r
   m.def(
       "study",
       [scene_from_dict, run](const std::vector<std::string>& materials, int particles, int energy_count, std::uint64_t seed,
-                             bool followup, double after, const py::object& configs) {
+                             bool followup, double after, const py::object& configs, int repeats) {
         if (particles < 1 || energy_count < 1) throw InputError("--particles and --energy-count must be at least 1");
         if (materials.empty()) throw InputError("--materials: give at least one material");
         std::vector<model::Material> mats;
@@ -212,6 +212,7 @@ void bind_studies(py::module_& m, SceneFromDict scene_from_dict, Interruptible r
           return scene_from_dict(sd, "configs." + name, "").spec.settings;
         };
         py::dict out;
+        if (repeats != 1 && !followup) throw InputError("--repeats: only with --followup");
         if (!followup) {
           std::vector<study::Config> grid;
           if (configs.is_none()) {
@@ -243,6 +244,7 @@ void bind_studies(py::module_& m, SceneFromDict scene_from_dict, Interruptible r
           return out;
         }
         if (!(after > 0)) throw InputError("--after: must be positive");
+        if (repeats < 1 || repeats > 100) throw InputError("--repeats: must be in [1, 100]");
         std::vector<study::FollowConfig> grid;
         if (configs.is_none()) {
           grid = study::default_followup_grid();
@@ -253,6 +255,7 @@ void bind_studies(py::module_& m, SceneFromDict scene_from_dict, Interruptible r
         }
         std::vector<study::FollowStats> ref, st;
         std::vector<study::FollowErrors> er;
+        std::vector<std::vector<double>> cpu_runs;
         run([&] {
           ref = study::run_followup(mats, study::followup_reference(sim::SimSettings{}), particles, seed, after);
           for (const auto& c : grid) {
@@ -260,15 +263,21 @@ void bind_studies(py::module_& m, SceneFromDict scene_from_dict, Interruptible r
             er.push_back(study::compare(s, ref));
             st.push_back(study::totals(s));
           }
+          cpu_runs = study::repeat_followup(grid, grid.size(), repeats, st, [&](const sim::SimSettings& s) {
+            return study::run_followup(mats, s, particles, seed, after);
+          });
         });
         std::vector<std::string> names;
         for (const auto& c : grid) names.push_back(c.name);
-        out["configs"] = follow_dict(names, st, er);
+        py::dict table = follow_dict(names, st, er);
+        table["cpu_seconds_runs"] = cpu_runs;
+        out["configs"] = table;
+        out["repeats"] = repeats;
         out["reference"] = follow_dict({"reference (step bound / 10)"}, {study::totals(ref)}, {study::FollowErrors{}});
         return out;
       },
       py::arg("materials"), py::arg("particles"), py::arg("energy_count"), py::arg("seed"), py::arg("followup"), py::arg("after"),
-      py::arg("configs"));
+      py::arg("configs"), py::arg("repeats"));
 }
 
 }  // namespace breaksim::python

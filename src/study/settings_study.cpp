@@ -6,8 +6,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
+#include "core/error.hpp"
 #include "core/size_distribution.hpp"
+#include "core/statistics.hpp"
 #include "scene/drop_scene.hpp"
 #include "sim/drop.hpp"
 #include "study/validation.hpp"
@@ -155,6 +158,31 @@ FollowStats totals(const std::vector<FollowStats>& v) {
     t.wall = f.wall;
   }
   return t;
+}
+
+std::vector<std::vector<double>> repeat_followup(const std::vector<FollowConfig>& grid, size_t count, int repeats,
+                                                 std::vector<FollowStats>& first,
+                                                 const std::function<std::vector<FollowStats>(const sim::SimSettings&)>& follow,
+                                                 const std::function<void(int, const std::string&)>& progress) {
+  if (repeats < 1) throw InputError("--repeats: must be at least 1");
+  count = std::min(count, grid.size());
+  std::vector<std::vector<double>> cpu_runs(grid.size());
+  for (size_t i = 0; i < grid.size(); ++i) cpu_runs[i].push_back(first[i].cpu);
+  for (int r = 2; r <= repeats; ++r) {
+    for (size_t i = 0; i < count; ++i) {
+      if (progress) progress(r, grid[i].name);
+      const FollowStats t = totals(follow(grid[i].settings));
+      const FollowStats& t0 = first[i];
+      if (t.steps != t0.steps || t.secondary_events != t0.secondary_events || t.secondary_energy != t0.secondary_energy ||
+          t.kinetic_end != t0.kinetic_end || t.rebreaks != t0.rebreaks) {
+        throw std::runtime_error("study --followup: a repeated run of '" + grid[i].name +
+                                 "' did not reproduce the first run's results (nondeterminism)");
+      }
+      cpu_runs[i].push_back(t.cpu);
+    }
+  }
+  for (size_t i = 0; i < count; ++i) first[i].cpu = median(cpu_runs[i]);
+  return cpu_runs;
 }
 
 FollowErrors compare(const std::vector<FollowStats>& a, const std::vector<FollowStats>& ref) {

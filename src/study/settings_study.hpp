@@ -4,6 +4,7 @@
 /// smaller steps), and the follow-up (drops at P0 = 50 % followed past the first impact, each
 /// setting against a reference with a ten times smaller step bound).
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -122,6 +123,19 @@ std::vector<FollowStats> run_followup(const std::vector<model::Material>& mats, 
 
 /// Counts and energies summed over the materials (mass error: the largest; wall: the last).
 FollowStats totals(const std::vector<FollowStats>& v);
+
+/// The follow-up's CPU time measured again (`study --followup --repeats`): the first `count`
+/// settings of `grid` are run `repeats` - 1 more times by `follow` (the settings' drops, as for
+/// their first run), round after round over them, so that a slow spell of the machine falls on
+/// every setting alike. Each run must reproduce the first one's results (`first`, their
+/// totals) exactly, else throws std::runtime_error naming the setting (nondeterminism). Sets
+/// each repeated setting's `cpu` in `first` to the median of its runs and returns every
+/// setting's CPU times per run (unit: s; one for those not repeated). `repeats` >= 1; `progress`
+/// (may be empty) is told each setting before its repeat runs (round from 2, name).
+std::vector<std::vector<double>> repeat_followup(const std::vector<FollowConfig>& grid, size_t count, int repeats,
+                                                 std::vector<FollowStats>& first,
+                                                 const std::function<std::vector<FollowStats>(const sim::SimSettings&)>& follow,
+                                                 const std::function<void(int, const std::string&)>& progress = {});
 
 /// Errors of `a` against the reference `ref` (the same materials in the same order).
 FollowErrors compare(const std::vector<FollowStats>& a, const std::vector<FollowStats>& ref);

@@ -395,6 +395,7 @@ TEST(CliStudy, FollowupModeComparesEverySettingWithTheReference) {
   EXPECT_EQ(run("study --followup --after 0ms --out " + dir + "_x").code, 2);
   EXPECT_EQ(run("study --followup --after 2kg --out " + dir + "_x").code, 2);
   EXPECT_EQ(run("study --followup --repeats 0 --out " + dir + "_x").code, 2);
+  EXPECT_EQ(run("study --repeats 2 --out " + dir + "_x").code, 2);  // only with --followup
   EXPECT_FALSE(std::filesystem::exists(dir + "_x"));
   std::filesystem::remove_all(dir);
 }

@@ -61,6 +61,20 @@ def test_followup_study_reports_errors_with_their_noise():
     assert np.all(t["face_on_error"] < 1e-6)
 
 
+def test_followup_study_repeats_take_the_median_cpu():
+    # As `study --followup --repeats 2`: every setting runs twice (the results must repeat
+    # exactly) and its CPU time is the median of its runs.
+    r = bs.study(materials=["limestone"], particles=2, followup=True, after=5e-5, configs={"default": {}}, repeats=2)
+    assert r["repeats"] == 2
+    runs = r["configs"]["cpu_seconds_runs"]
+    assert len(runs) == 1 and len(runs[0]) == 2
+    assert r["configs"]["cpu_seconds"][0] == pytest.approx(0.5 * (runs[0][0] + runs[0][1]), rel=1e-12)
+    with pytest.raises(ValueError, match="repeats"):
+        bs.study(materials=["limestone"], particles=2, followup=True, after=5e-5, configs={"default": {}}, repeats=0)
+    with pytest.raises(ValueError, match="only with --followup"):
+        bs.study(materials=["limestone"], particles=2, repeats=2)
+
+
 def test_drop_psd_is_the_clis(tmp_path):
     r = bs.drop(dict(count=2, after="0.02 ms", seed=5, energy="900 J/kg"), threads=2)
     psd = r["psd"]

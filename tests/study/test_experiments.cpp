@@ -230,5 +230,54 @@ TEST(FragmentStudy, RandomSurfacePointIsOnTheSurface) {
   EXPECT_NE(random_surface_point(cube, 1), random_surface_point(cube, 2));
 }
 
+// --repeats: the settings' runs again round after round; a setting's CPU time becomes the median
+// of its runs, only the first `count` settings repeat, and a run that does not reproduce the
+// first one's results is refused (here a fake follow-up, so the outcome is known exactly).
+TEST(SettingsStudy, RepeatedFollowupTakesTheMedianAndRefusesNondeterminism) {
+  std::vector<FollowConfig> grid(3);
+  grid[0].name = "a";
+  grid[1].name = "b";
+  grid[2].name = "noise floor";
+  grid[1].settings.max_time_step = 1e-6;
+  std::vector<FollowStats> first(3);
+  for (auto& f : first) f.steps = 10;
+  first[0].cpu = 5.0;
+  first[1].cpu = 1.0;
+  first[2].cpu = 7.0;
+  int calls = 0;
+  std::vector<std::string> told;
+  auto follow = [&](const sim::SimSettings& s) {
+    ++calls;
+    FollowStats r;
+    r.steps = 10;
+    r.cpu = s.max_time_step == 1e-6 ? 2.0 + calls : 1.0 + calls;  // a: 2, 4; b: 4, 6
+    return std::vector<FollowStats>{r};
+  };
+  const auto runs =
+      repeat_followup(grid, 2, 3, first, follow, [&](int r, const std::string& n) { told.push_back(std::to_string(r) + n); });
+  EXPECT_EQ(calls, 4);  // two more runs of the first two settings, round after round
+  EXPECT_EQ(told, (std::vector<std::string>{"2a", "2b", "3a", "3b"}));
+  ASSERT_EQ(runs.size(), 3u);
+  EXPECT_EQ(runs[0], (std::vector<double>{5.0, 2.0, 4.0}));
+  EXPECT_EQ(runs[1], (std::vector<double>{1.0, 4.0, 6.0}));
+  EXPECT_EQ(runs[2], (std::vector<double>{7.0}));
+  EXPECT_EQ(first[0].cpu, 4.0);
+  EXPECT_EQ(first[1].cpu, 4.0);
+  EXPECT_EQ(first[2].cpu, 7.0);  // not repeated
+  // A repeat with other results (steps) is an error naming the setting.
+  auto drifting = [&](const sim::SimSettings&) {
+    FollowStats r;
+    r.steps = 11;
+    return std::vector<FollowStats>{r};
+  };
+  try {
+    repeat_followup(grid, 2, 2, first, drifting);
+    FAIL() << "a nondeterministic repeat was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'a'"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(repeat_followup(grid, 2, 0, first, follow), InputError);
+}
+
 }  // namespace
 }  // namespace breaksim::study

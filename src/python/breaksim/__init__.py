@@ -261,14 +261,16 @@ def validate(materials=("copper_ore", "limestone"), scene=None, energies=None, e
 
 
 def study(materials=("copper_ore", "limestone"), particles: int = 8, energy_count: int = 4, seed: int = 1,
-          followup: bool = False, after: float = 2e-3, configs: dict | None = None) -> dict:
+          followup: bool = False, after: float = 2e-3, configs: dict | None = None, repeats: int = 1) -> dict:
     """Speed against error over settings, as `breaksim study` (or `--followup`) runs it.
 
     `configs`: None (the command line's grid) or {name: settings dict with the scene file's
     [settings] keys}. Returns {"configs": table, "reference": table}: per setting its wall time and
     its errors against the reference with ten times smaller steps (the normalised error is the
-    largest error over its tolerance)."""
+    largest error over its tolerance). `repeats` (follow-up only, as `--repeats`): every setting
+    run that many times round after round over the grid, each run reproducing the first one's
+    results exactly (else an error), its CPU time the median (the runs in "cpu_seconds_runs")."""
     if isinstance(materials, str):
         materials = [m for m in materials.split(",")]
     return _core.study([str(m) for m in materials], int(particles), int(energy_count), int(seed), bool(followup),
-                       float(after), configs)
+                       float(after), configs, int(repeats))
