@@ -926,6 +926,9 @@ struct Lane::Impl {
     for (int i = 0; i < n; ++i) {
       if (i + kEntryAhead < n) __builtin_prefetch(pairs[i + kEntryAhead].m_internalInfo1);
       if (i + kSidesAhead < n) {
+        // A pair's user data is null until separated() sets it to the pair's entry (Bullet's
+        // pair constructor zeroes it, the hashed cache writes nothing else there), and entries
+        // live as long as the lane: reading the entry's ids here is safe.
         if (const auto* f = static_cast<const PairBound*>(pairs[i + kSidesAhead].m_internalInfo1)) {
           __builtin_prefetch(&self->fast_sides[static_cast<size_t>(f->lo + 1)]);
           __builtin_prefetch(&self->fast_sides[static_cast<size_t>(f->hi + 1)]);
@@ -1101,8 +1104,8 @@ struct Lane::Impl {
       const double rr = ra + r[j] + reach;
       const double dx = xa - x[j], dy = ya - y[j], dz = za - z[j];
       const double d2 = dx * dx + dy * dy + dz * dz;
-      const double far = rr * (1 + 1e-12);  // far beyond the rounding of |dc| - r_A - r_B
-      const double a = faa < fa[j] ? faa : fa[j];
+      const double far = rr * (1 + 1e-12);         // far beyond the rounding of |dc| - r_A - r_B
+      const double a = fa[j] < faa ? fa[j] : faa;  // std::min(fa_A, fa_B), NaN included
       double k = act + active[j] > 0 ? 1.0 : 0.0;
       k = std::fabs(dy) > rr ? 0.0 : k;
       k = std::fabs(dz) > rr ? 0.0 : k;
@@ -1228,9 +1231,11 @@ struct Lane::Impl {
     const Sweep& S = sweep;
     for (size_t i = 0; i < n; ++i) {
       const Item& A = items[order[i]];
-      // The candidates: the items after i whose lower x bound is at most A's upper one.
-      const size_t end = static_cast<size_t>(
-          std::upper_bound(S.lo.begin() + static_cast<std::ptrdiff_t>(i) + 1, S.lo.end(), A.hi) - S.lo.begin());
+      // The candidates: the items after i whose lower x bound is at most A's upper one (the
+      // loop's condition, lo <= A.hi, over the sorted lower bounds).
+      const auto first = S.lo.begin() + static_cast<std::ptrdiff_t>(i) + 1;
+      const size_t end =
+          static_cast<size_t>(std::partition_point(first, S.lo.end(), [&](double l) { return l <= A.hi; }) - S.lo.begin());
       sweep_block(sweep, i, end, g_free, horizon, dt <= cap ? dt : INFINITY);
       for (size_t j = i + 1; j < end; ++j) {
         if (S.keep[j - i - 1] == 0.0) continue;

@@ -165,7 +165,9 @@ std::vector<std::vector<double>> repeat_followup(const std::vector<FollowConfig>
                                                  const std::function<std::vector<FollowStats>(const sim::SimSettings&)>& follow,
                                                  const std::function<void(int, const std::string&)>& progress) {
   if (repeats < 1) throw InputError("--repeats: must be at least 1");
-  count = std::min(count, grid.size());
+  if (first.size() != grid.size() || count > grid.size()) {
+    throw std::invalid_argument("repeat_followup: one first run per setting, and at most as many settings to repeat");
+  }
   std::vector<std::vector<double>> cpu_runs(grid.size());
   for (size_t i = 0; i < grid.size(); ++i) cpu_runs[i].push_back(first[i].cpu);
   for (int r = 2; r <= repeats; ++r) {

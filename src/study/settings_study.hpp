@@ -132,6 +132,8 @@ FollowStats totals(const std::vector<FollowStats>& v);
 /// each repeated setting's `cpu` in `first` to the median of its runs and returns every
 /// setting's CPU times per run (unit: s; one for those not repeated). `repeats` >= 1; `progress`
 /// (may be empty) is told each setting before its repeat runs (round from 2, name).
+/// `first.size()` must equal `grid.size()` and `count` be at most that (else
+/// std::invalid_argument).
 std::vector<std::vector<double>> repeat_followup(const std::vector<FollowConfig>& grid, size_t count, int repeats,
                                                  std::vector<FollowStats>& first,
                                                  const std::function<std::vector<FollowStats>(const sim::SimSettings&)>& follow,

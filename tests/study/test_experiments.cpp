@@ -277,6 +277,9 @@ TEST(SettingsStudy, RepeatedFollowupTakesTheMedianAndRefusesNondeterminism) {
     EXPECT_NE(std::string(e.what()).find("'a'"), std::string::npos) << e.what();
   }
   EXPECT_THROW(repeat_followup(grid, 2, 0, first, follow), InputError);
+  std::vector<FollowStats> short_first(2);
+  EXPECT_THROW(repeat_followup(grid, 2, 2, short_first, follow), std::invalid_argument);
+  EXPECT_THROW(repeat_followup(grid, 4, 2, first, follow), std::invalid_argument);
 }
 
 }  // namespace
