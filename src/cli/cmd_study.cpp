@@ -17,7 +17,6 @@
 #include "core/output_dir.hpp"
 #include "report/plot.hpp"
 #include "core/size_distribution.hpp"
-#include "core/statistics.hpp"
 #include "core/text.hpp"
 #include "core/units.hpp"
 #include "scene/materials.hpp"
