@@ -123,7 +123,17 @@ struct Lane::Impl {
   model::Rng rng;
   double L_anvil;  // anvil half size (m)
 
-  btDefaultCollisionConfiguration config;
+  // Bullet's default pools hold 4,096 manifolds and 4,096 collision algorithms (about 5 MB,
+  // written through when made): building them was 6-9 % of `validate`, whose lanes hold one
+  // particle. Past the pools Bullet allocates from the heap, so the size changes no result.
+  static btDefaultCollisionConstructionInfo pool_sizes() {
+    btDefaultCollisionConstructionInfo info;
+    info.m_defaultMaxPersistentManifoldPoolSize = kPoolSize;
+    info.m_defaultMaxCollisionAlgorithmPoolSize = kPoolSize;
+    return info;
+  }
+  static constexpr int kPoolSize = 256;
+  btDefaultCollisionConfiguration config{pool_sizes()};
   LaneDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   btSequentialImpulseConstraintSolver solver;
