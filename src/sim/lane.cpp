@@ -399,7 +399,15 @@ struct Lane::Impl {
     for (auto& b : bodies) {
       if (b->ballistic || !b->rb->isActive() || touches(*b)) continue;
       const State st = state(*b);
-      const bool off_anvil = std::abs(st.x.x()) > L_anvil || std::abs(st.x.y()) > L_anvil || st.x.z() < 0;
+      // Off a fixed anvil for good: past its edge by more than its radius and moving away (free
+      // flight cannot bring it back to the side), or below the anvil and falling. (Until
+      // 2026-12-20 a body whose centroid had just left the footprint was released even when
+      // flying back toward the side, and then passed through it in closed form.) Without an
+      // anvil, or with a moving one, the footprint test as before.
+      const bool fixed_anvil = anvil && anvil_mass == 0.0;
+      const bool off_anvil =
+          fixed_anvil ? beyond_anvil(*b) || (st.x.z() + units::length_to_si(b->radius) < -0.5 * L_anvil && !(st.v.z() > 0))
+                      : std::abs(st.x.x()) > L_anvil || std::abs(st.x.y()) > L_anvil || st.x.z() < 0;
       if (!(st.v.z() > 0) && !off_anvil) continue;
       btVector3 lo, hi;
       b->rb->getAabb(lo, hi);
@@ -907,6 +915,17 @@ struct Lane::Impl {
   // Height of a body's lowest collision-hull vertex (sim units): over a fixed anvil, which fills
   // z <= 0, a lower bound on its distance to it.
   static double lowest_vertex_height(const Body& b) { return -reach(b.rb.get(), btVector3(0, 0, -1)); }
+  // A lower bound on the distance of a body's hull from the fixed anvil's box (|x|, |y| <= h,
+  // -h/2 <= z <= 0, sim units), from its bounding sphere (centroid c, radius r): the centroid's
+  // distance from the box less r. Over the top face it is at most the lowest vertex's height;
+  // past the anvil's edge, where that height says nothing (it is negative once the body is
+  // below the top face), it is the gap to the side.
+  double anvil_sphere_gap(const btVector3& c, double r) const {
+    const double h = units::length_to_sim(L_anvil);
+    const double dx = std::max(0.0, std::abs(c.x()) - h), dy = std::max(0.0, std::abs(c.y()) - h);
+    const double dz = std::max({0.0, c.z(), -0.5 * h - c.z()});
+    return std::sqrt(dx * dx + dy * dy + dz * dz) - r;
+  }
   // A lower bound on the raw-hull distance of a pair without GJK (sim units; -1 when none):
   // for two bodies the gap of their projections on the pair's last separating axis, or else on
   // the normal of a point of its manifold; for a body and the fixed anvil (which fills z <= 0)
@@ -1174,7 +1193,8 @@ struct Lane::Impl {
       it.id = b->id;
       items.push_back(it);
       if (!it.active || !anvil) continue;
-      // The anvil fills z <= 0 (top face at z = 0): the lowest hull vertex's height bounds the gap.
+      // The anvil fills z <= 0 (top face at z = 0): the lowest hull vertex's height bounds the
+      // gap, and past the anvil's edge the bounding sphere's gap to the box's side.
       double U = it.speed + g_dv;
       if (anvil_mass == 0.0 && s.anvil_normal_approach) {
         // Over the anvil's top face for the whole step (its box cannot be reached from a side):
@@ -1185,12 +1205,15 @@ struct Lane::Impl {
           U = std::max(0.0, -it.v.z()) + g_dv + it.w.length() * b->radius;
         }
       }
-      if (anvil_mass == 0.0 && it.c.z() - b->radius > U * ahead) continue;  // cannot reach the anvil in a step
+      // The bounding sphere's gap to the anvil's box (the centroid's height less the radius over
+      // the top face); 0 for a moving anvil.
+      const double sphere_gap = anvil_mass == 0.0 ? anvil_sphere_gap(it.c, b->radius) : 0.0;
+      if (anvil_mass == 0.0 && sphere_gap > U * ahead) continue;  // cannot reach the anvil in a step
       const double a = f * units::length_to_sim(b->size);
       // cannot limit the step, whatever its gap (the bound below at a zero gap)
       if (!(U > 0) || !(std::min(cap, std::max(a / U, it.own)) < dt)) continue;
       double gap = 0.0;
-      if (anvil_mass == 0.0) gap = std::max(0.0, lowest_vertex_height(*b));
+      if (anvil_mass == 0.0) gap = std::max({0.0, lowest_vertex_height(*b), sphere_gap});
       double pair_dt = U > 0 ? std::min(cap, std::max((gap + a) / U, it.own)) : INFINITY;
       if (H > cap && U > 0) pair_dt = std::max(gap / U - kFreeApproachCaps * cap, pair_dt);  // free until near the anvil
       dt = std::min(dt, pair_dt);

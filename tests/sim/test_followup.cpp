@@ -104,6 +104,46 @@ TEST(Followup, SlidingOverTheAnvilDoesNotHoldTheStepDown) {
   }
 }
 
+TEST(Followup, PastTheAnvilsEdgeOnlyItsSideCanLimitTheStep) {
+  // A 0.25 mm fragment past the anvil's edge and below its top face: the height of its lowest
+  // vertex (negative) says nothing about its gap; the gap to the box's side does. 5 mm from
+  // the side at 20 m/s it cannot reach the anvil within a free step, whichever way it moves;
+  // 0.1 mm (sphere gap) from the side at 20 m/s, it cannot reach it within the cap: the step
+  // is the cap. Before the fix the step was about f size / v = 1.25e-7 s in all three cases.
+  const double edge = 0.25e-3, v = 20.0, half = 0.05;
+  struct Case {
+    double x, vx;
+    bool free;
+  };
+  for (const Case& c : {Case{half + 5e-3, v, true}, Case{half + 5e-3, -v, true}, Case{half + 0.2e-3 + edge / 2, -v, false}}) {
+    SimSettings s;
+    Lane lane(copper(), s, 1);
+    lane.add(cube(edge, Vec3(c.x, 0, -1e-3), Vec3(c.vx, 0, 0)));
+    const double dt = lane.step(1.0);
+    EXPECT_EQ(dt, c.free ? s.max_free_time_step : s.max_time_step) << c.x << " " << c.vx;
+  }
+}
+
+TEST(Followup, ThrownAtTheAnvilsSideDoesNotTunnel) {
+  // A 0.25 mm fragment at 60 m/s into the side of the anvil, 2 mm away and 1 mm below its top
+  // face: it is not released to closed-form flight (it would pass through the anvil, as it did
+  // before 2026-12-20), the step shrinks as it nears the side, it hits it (an event) and its
+  // hull never goes deeper into the box than max_motion_fraction x its size.
+  const double edge = 0.25e-3, half = 0.05;
+  SimSettings s;
+  Lane lane(copper(), s, 1);
+  lane.add(cube(edge, Vec3(half + 2e-3 + edge / 2, 0, -1e-3), Vec3(-60, 0, 0)));
+  double deepest = INFINITY;  // smallest x of the hull (m)
+  for (int k = 0; k < 100000 && lane.events().empty(); ++k) {
+    lane.step(1.0);
+    const BodyView b = lane.bodies()[0];
+    for (const Vec3& p : b.local_shape.vertices) deepest = std::min(deepest, (b.position + b.rotation * p).x());
+  }
+  ASSERT_FALSE(lane.events().empty());
+  EXPECT_GT(deepest, half - 1.5 * s.max_motion_fraction * edge);
+  EXPECT_EQ(lane.events().front().body_b, -1);
+}
+
 TEST(Followup, ApproachToTheAnvilPenetratesAtMostTheAllowance) {
   // Falling onto the anvil, the step shrinks with the gap (conservative advancement): the
   // hull never goes deeper than max_motion_fraction x size below the anvil top, at 60 m/s
