@@ -77,9 +77,9 @@ Vec3 extents_in(const ConvexPolyhedron& p, const Mat3& R) {
 // below `limit` (the box only grows with more vertices, so such a frame cannot win); else true
 // with the full extents in `x`. Same arithmetic as extents_in, so a winning frame's extents are
 // bitwise the same.
-bool extents_below(const ConvexPolyhedron& p, const Mat3& R, double limit, Vec3& x) {
+bool extents_below(const std::vector<Vec3>& vertices, const Mat3& R, double limit, Vec3& x) {
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-  for (const Vec3& v : p.vertices) {
+  for (const Vec3& v : vertices) {
     const Vec3 q = R.transpose() * v;
     lo = lo.cwiseMin(q);
     hi = hi.cwiseMax(q);
@@ -113,6 +113,43 @@ std::vector<size_t> box_faces(const ConvexPolyhedron& p) {
   return idx;
 }
 
+namespace {
+// For skipping candidate boxes that cannot win: a lower bound on the volume of every box with
+// one axis along the unit vector n. Such a box is at least as long along n as the body
+// (h = the extent of the vertices along n), and its cross-section at least as large as the
+// body's projection on the plane normal to n, whose area is half the sum of |a_f . n| over
+// the faces' area vectors a_f (a closed convex surface covers its projection twice).
+struct BoxBound {
+  const ConvexPolyhedron& p;
+  std::vector<Vec3> area;  // the faces' area vectors (unit: m^2)
+  explicit BoxBound(const ConvexPolyhedron& poly) : p(poly), area(poly.faces.size(), Vec3::Zero()) {
+    for (size_t f = 0; f < p.faces.size(); ++f) {
+      const auto& face = p.faces[f];
+      const Vec3& o = p.vertices[face[0]];
+      for (size_t k = 1; k + 1 < face.size(); ++k) area[f] += (p.vertices[face[k]] - o).cross(p.vertices[face[k + 1]] - o);
+      area[f] *= 0.5;
+    }
+  }
+  double volume_below(const Vec3& n) const {
+    double lo = INFINITY, hi = -INFINITY;
+    for (const Vec3& v : p.vertices) {
+      const double d = n.dot(v);
+      lo = std::min(lo, d);
+      hi = std::max(hi, d);
+    }
+    double projected = 0.0;
+    for (const Vec3& a : area) projected += std::abs(a.dot(n));
+    return (hi - lo) * 0.5 * projected;
+  }
+  // True when no box with an axis along n can beat `best_volume` as the search compares
+  // (volume < best_volume (1 - 1e-12)): the bound, less a margin far above its rounding, is
+  // not below best_volume. Skipping such candidates changes no result, bit for bit.
+  bool cannot_beat(const Vec3& n, double best_volume) const {
+    return std::isfinite(best_volume) && volume_below(n) * (1 - 1e-9) >= best_volume;
+  }
+};
+}  // namespace
+
 Vec3 principal_box_extents(const ConvexPolyhedron& p) {
   // Candidate boxes: the principal frame of inertia, and every frame with one axis along a face
   // normal and one along an edge of that face. The smallest of them is the body's box (exact for
@@ -130,9 +167,12 @@ Vec3 principal_box_extents(const ConvexPolyhedron& p) {
   Mat3 best_R = Mat3::Identity();
   Vec3 best = Vec3::Constant(INFINITY);
   double best_volume = INFINITY;
+  const std::vector<size_t> faces = box_faces(p);
+  const BoxBound bound(p);
+
   auto candidate = [&](const Mat3& R) {
     Vec3 x;
-    if (extents_below(p, R, best_volume * (1 - 1e-12), x)) {
+    if (extents_below(p.vertices, R, best_volume * (1 - 1e-12), x)) {
       best_volume = x.prod();
       best = x;
       best_R = R;
@@ -145,7 +185,7 @@ Vec3 principal_box_extents(const ConvexPolyhedron& p) {
   } else if (!(e01 && e12)) {
     const int unique = e12 ? 0 : (e02 ? 1 : 2);
     const Vec3 a = pf.axes.col(unique).normalized();
-    for (size_t f : box_faces(p)) {
+    for (size_t f : faces) {
       const auto& face = p.faces[f];
       for (size_t k = 0; k < face.size(); ++k) {
         Vec3 e = p.vertices[face[(k + 1) % face.size()]] - p.vertices[face[k]];
@@ -160,11 +200,13 @@ Vec3 principal_box_extents(const ConvexPolyhedron& p) {
       }
     }
   }
-  for (size_t f : box_faces(p)) {
+  for (size_t f : faces) {
     Vec3 n;
     double d;
     face_plane(p, f, n, d);
     if (!n.allFinite()) continue;
+    // Every candidate of this face has its first axis along n.
+    if (bound.cannot_beat(n, best_volume)) continue;
     const auto& face = p.faces[f];
     for (size_t k = 0; k < face.size(); ++k) {
       Vec3 e = p.vertices[face[(k + 1) % face.size()]] - p.vertices[face[k]];
@@ -176,7 +218,7 @@ Vec3 principal_box_extents(const ConvexPolyhedron& p) {
       R.col(1) = e;
       R.col(2) = n.cross(e);
       Vec3 x;
-      if (extents_below(p, R, best_volume * (1 - 1e-12), x)) {
+      if (extents_below(p.vertices, R, best_volume * (1 - 1e-12), x)) {
         best_volume = x.prod();
         best = x;
         best_R = R;

@@ -36,8 +36,32 @@ public:
 
   /// A seed already placed, of equivalent radius rho.
   void add(const Vec3& x, double rho) {
-    pos_.push_back(x);
+    px_.push_back(x.x());
+    py_.push_back(x.y());
+    pz_.push_back(x.z());
     rad_.push_back(rho);
+  }
+
+  /// min(1.5, min_j |x - x_j| / (rho + rho_j)) over the seeds placed, bitwise as that loop: the
+  /// squared ratios (no square root, the compiler vectorises them) find the smallest, and the
+  /// exact ratio is taken of the seeds within rounding of it.
+  double separation(const Vec3& x, double rho) {
+    const size_t m = rad_.size();
+    ratio2_.resize(m);
+    double qmin = INFINITY;
+    for (size_t j = 0; j < m; ++j) {
+      const double dx = x.x() - px_[j], dy = x.y() - py_[j], dz = x.z() - pz_[j];
+      const double s = rho + rad_[j];
+      ratio2_[j] = (dx * dx + dy * dy + dz * dz) / (s * s);
+      qmin = ratio2_[j] < qmin ? ratio2_[j] : qmin;
+    }
+    double sep = 1.5;
+    if (!(qmin * (1 - 1e-9) < 2.25)) return sep;  // every ratio is at least 1.5
+    for (size_t j = 0; j < m; ++j) {
+      if (ratio2_[j] > qmin * (1 + 1e-9)) continue;
+      sep = std::min(sep, (x - Vec3(px_[j], py_[j], pz_[j])).norm() / (rho + rad_[j]));
+    }
+    return sep;
   }
 
   Vec3 place(double rho, double D) {
@@ -46,8 +70,7 @@ public:
     const double inset = std::clamp(0.3 * rho, 1e-4, 0.05);
     for (int c = 0; c < 12; ++c) {
       const Vec3 x = sample_inside(u_, rng_, inset, in_);
-      double sep = 1.5;
-      for (size_t j = 0; j < pos_.size(); ++j) sep = std::min(sep, (x - pos_[j]).norm() / (rho + rad_[j]));
+      const double sep = separation(x, rho);
       if (sep * rho < 10 * kMinSeedDistance) continue;
       const double score = std::min(sep, 1.0) - beta_ * std::abs((x - q_).norm() - D) / (rho + D + 0.05);
       if (score > best_score) {
@@ -65,8 +88,8 @@ private:
   Vec3 in_, q_;
   double beta_;
   Rng& rng_;
-  std::vector<Vec3> pos_;
-  std::vector<double> rad_;
+  std::vector<double> px_, py_, pz_, rad_;  // the seeds placed and their radii
+  std::vector<double> ratio2_;              // separation's squared ratios
 };
 
 // Scaled volume residual: <= 1 when every cell is within tolerance.
@@ -113,34 +136,100 @@ Layout make_layout(const Region& region, const Vec3& inside_point, const std::ve
 // Lowers weights until every seed lies strictly inside its own power cell: w_j - w_i <= c d_ij^2
 // for every pair (c < 1). Then no cell can be empty (its seed is inside it and inside the
 // region), so no pass is spent on a guess that empties cells. Weights only decrease, one pair
-// at a time (a shortest-path-like relaxation, a few sweeps); pairs farther apart than
-// sqrt((max w - min w) / c) cannot bind and are skipped via a sort on x.
+// at a time (a shortest-path-like relaxation, in sweeps until nothing changes); pairs farther
+// apart than sqrt((max w - min w) / c) cannot bind and are skipped via a sort on x.
+// A sweep after the first checks again only the pairs that can bind now: a pair that did not
+// bind at its check in the last sweep, and neither of whose weights changed since, still does
+// not (the same values, the same test), so only pairs with a weight changed since then, or
+// new in the reach, are checked, in the plain loop's order. The updates, so the weights, are
+// bitwise those of the plain double loop over every pair in every sweep; it stops at the
+// first sweep that changes no weight (the next would compute the same).
 // Returns false if it did not settle within the sweeps (the caller falls back to shrinking).
 bool make_seeds_own_cells(const std::vector<Vec3>& s, std::vector<double>& w, double c) {
   const int n = static_cast<int>(s.size());
+  if (n == 0) return true;
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](int a, int b) { return s[a].x() < s[b].x(); });
+  // The seeds and weights in that order, one array per quantity.
+  std::vector<double> x(n), y(n), z(n), ws(n);
+  for (int a = 0; a < n; ++a) {
+    const Vec3& p = s[static_cast<size_t>(order[a])];
+    x[a] = p.x();
+    y[a] = p.y();
+    z[a] = p.z();
+    ws[a] = w[static_cast<size_t>(order[a])];
+  }
+  // Changes are numbered from 1; stamp[k]: the number of k's last change (0: none). The log
+  // lists every change (the seed, in increasing number). row_start[a]: the number of the last
+  // change before row a began in the last sweep; row_end[a]: the end of its candidates then.
+  std::vector<std::uint64_t> stamp(n, 0), row_start(n, 0);
+  std::vector<int> row_end(n, -1);
+  std::vector<int> log_seed;
+  std::vector<std::uint64_t> log_stamp;
+  std::uint64_t changes = 0;
+  // One pair, as the plain loop; true if w_a changed. An update that leaves the weight as it
+  // was is no change: w_i + lim can read back as w_j - w_i > lim by one rounding, and the plain
+  // loop then "changed" the same value in every sweep up to the last one.
+  auto set = [&](int k, double v) {
+    if (v == ws[k]) return false;
+    ws[k] = v;
+    stamp[k] = ++changes;
+    log_seed.push_back(k);
+    log_stamp.push_back(changes);
+    return true;
+  };
+  auto relax = [&](int a, int b) {
+    const double dx = x[a] - x[b], dy = y[a] - y[b], dz = z[a] - z[b];
+    const double lim = c * (dx * dx + dy * dy + dz * dz);
+    if (ws[b] - ws[a] > lim) {
+      set(b, ws[a] + lim);
+    } else if (ws[a] - ws[b] > lim) {
+      return set(a, ws[b] + lim);
+    }
+    return false;
+  };
+  std::vector<int> todo;
   for (int sweep = 0; sweep < 50; ++sweep) {
-    const auto [mn, mx] = std::minmax_element(w.begin(), w.end());
+    const auto [mn, mx] = std::minmax_element(ws.begin(), ws.end());
     const double reach = std::sqrt(std::max(0.0, (*mx - *mn) / c));
-    bool changed = false;
+    const std::uint64_t changes_before = changes;
     for (int a = 0; a < n; ++a) {
-      const int i = order[a];
-      for (int b = a + 1; b < n && s[order[b]].x() - s[i].x() < reach; ++b) {
-        const int j = order[b];
-        const double lim = c * (s[i] - s[j]).squaredNorm();
-        if (w[j] - w[i] > lim) {
-          w[j] = w[i] + lim;
-          changed = true;
-        } else if (w[i] - w[j] > lim) {
-          w[i] = w[j] + lim;
-          changed = true;
+      // The candidates: the seeds after a closer than `reach` along x (x is sorted).
+      const int end = static_cast<int>(
+          std::partition_point(x.begin() + a + 1, x.end(), [&](double xb) { return xb - x[a] < reach; }) - x.begin());
+      const std::uint64_t since = row_start[a];
+      const int old_end = row_end[a];
+      row_start[a] = changes;
+      row_end[a] = end;
+      if (sweep == 0 || stamp[a] > since) {
+        for (int b = a + 1; b < end; ++b) relax(a, b);
+        continue;
+      }
+      // Only the pairs with b changed since, or beyond the last sweep's candidates.
+      todo.clear();
+      const auto from = std::upper_bound(log_stamp.begin(), log_stamp.end(), since) - log_stamp.begin();
+      for (auto k = static_cast<size_t>(from); k < log_seed.size(); ++k) {
+        const int b = log_seed[k];
+        if (b > a && b < std::min(end, old_end)) todo.push_back(b);
+      }
+      for (int b = std::max(a + 1, old_end); b < end; ++b) todo.push_back(b);
+      std::sort(todo.begin(), todo.end());
+      todo.erase(std::unique(todo.begin(), todo.end()), todo.end());
+      for (size_t k = 0; k < todo.size(); ++k) {
+        if (relax(a, todo[k])) {
+          // w_a changed: every later pair of the row can bind again.
+          for (int b = todo[k] + 1; b < end; ++b) relax(a, b);
+          break;
         }
       }
     }
-    if (!changed) return true;
+    if (changes == changes_before) {
+      for (int a = 0; a < n; ++a) w[static_cast<size_t>(order[a])] = ws[a];
+      return true;
+    }
   }
+  for (int a = 0; a < n; ++a) w[static_cast<size_t>(order[a])] = ws[a];
   return false;
 }
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <random>
 
 #include "core/error.hpp"
 #include "core/random.hpp"
@@ -282,10 +283,129 @@ TEST(Levels, OwnCellBoundHoldsForEveryPair) {
     }
   }
   EXPECT_GT(lowered, 0);  // the plan's weights break the bound somewhere: the test bites
-  // The bound holds to rounding. (The function reports "not settled" here although it holds: a
-  // pair set to w_i + lim can read back as w_j - w_i > lim by one rounding, so a sweep always
-  // "changes" something; fit_weights ignores the flag, and an emptying guess would be shrunk.)
-  EXPECT_LE(worst, 1.0 + 1e-9) << "settled " << settled;
+  // The bound holds to rounding, and the relaxation settles. (A pair set to w_i + lim can read
+  // back as w_j - w_i > lim by one rounding; until 2026-12-20 rewriting that same value counted
+  // as a change, so every sweep "changed" something and the function ran all 50 sweeps and
+  // reported "not settled".)
+  EXPECT_LE(worst, 1.0 + 1e-9);
+  EXPECT_TRUE(settled);
+}
+
+TEST(Levels, OwnCellRelaxationIsThePlainDoubleLoop) {
+  // The relaxation checks again only the pairs that can bind: its weights are bitwise those of
+  // the plain loop over every pair in x order, sweep after sweep (here until a sweep leaves
+  // every weight as it was, or 50 sweeps), on the layouts of three plans.
+  auto plain = [](const std::vector<Vec3>& s, std::vector<double>& w, double c) {
+    const int n = static_cast<int>(s.size());
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return s[a].x() < s[b].x(); });
+    for (int sweep = 0; sweep < 50; ++sweep) {
+      const std::vector<double> before = w;
+      const auto [mn, mx] = std::minmax_element(w.begin(), w.end());
+      const double reach = std::sqrt(std::max(0.0, (*mx - *mn) / c));
+      for (int a = 0; a < n; ++a) {
+        const int i = order[a];
+        for (int b = a + 1; b < n && s[order[b]].x() - s[i].x() < reach; ++b) {
+          const int j = order[b];
+          const double lim = c * (s[i] - s[j]).squaredNorm();
+          if (w[j] - w[i] > lim) {
+            w[j] = w[i] + lim;
+          } else if (w[i] - w[j] > lim) {
+            w[i] = w[j] + lim;
+          }
+        }
+      }
+      if (w == before) return;
+    }
+  };
+  const FragmenterSettings st = settings();
+  for (const auto& [t10, seed] : {std::pair{20.0, 9}, std::pair{40.0, 3}, std::pair{8.0, 5}}) {
+    const FragmentSetup s = set_up(request(t10, static_cast<std::uint64_t>(seed)), st);
+    Rng rng(static_cast<std::uint64_t>(seed));
+    const std::vector<PlannedFragment> plan =
+        plan_pieces(s.quantiles, s.q_end, s.u.volume, constant_factor(st.shape_factor), 300, rng, true, 0.0);
+    std::vector<double> targets;
+    for (const PlannedFragment& p : plan) targets.push_back(p.volume);
+    const Layout L = make_layout(s.u.region, Vec3::Zero(), targets, 0.0, s.impact, 1.0, rng);
+    std::vector<double> w = L.w, w_plain = L.w;
+    EXPECT_TRUE(make_seeds_own_cells(L.seeds, w, 0.8)) << t10;
+    plain(L.seeds, w_plain, 0.8);
+    EXPECT_NE(w_plain, L.w) << t10;  // the bound binds somewhere: the test bites
+    for (size_t i = 0; i < w.size(); ++i) ASSERT_EQ(w[i], w_plain[i]) << "t10 " << t10 << ", seed " << i;
+  }
+  // A harder case: 300 seeds in a unit cube with weights up to 0.05 (chains of binding pairs,
+  // which a sweep propagates a few steps at a time).
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec3> seeds(300);
+  std::vector<double> w(300);
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    seeds[i] = Vec3(u(gen), u(gen), u(gen));
+    w[i] = 0.05 * u(gen);
+  }
+  std::vector<double> w_plain = w;
+  const std::vector<double> w0 = w;
+  EXPECT_TRUE(make_seeds_own_cells(seeds, w, 0.8));
+  plain(seeds, w_plain, 0.8);
+  EXPECT_NE(w_plain, w0);
+  for (size_t i = 0; i < w.size(); ++i) ASSERT_EQ(w[i], w_plain[i]) << "random layout, seed " << i;
+}
+
+TEST(Output, SieveSizeOfEveryCellIsTheFullSearchsBox) {
+  // principal_box_extents skips the face normals whose boxes cannot beat the best one so far
+  // (length along the normal x projected area): on every cell of three fragmentations (distinct
+  // principal moments, at most 64 faces: every candidate is searched) its box is bitwise the
+  // box of the full search over the principal frame and every face normal and edge.
+  auto full = [](const ConvexPolyhedron& p) {
+    auto extents = [&](const Mat3& R) {
+      Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+      for (const Vec3& v : p.vertices) {
+        const Vec3 q = R.transpose() * v;
+        lo = lo.cwiseMin(q);
+        hi = hi.cwiseMax(q);
+      }
+      return Vec3(hi - lo);
+    };
+    Vec3 best = extents(principal_frame(mass_properties(p).inertia_per_density).axes);
+    double volume = best.prod();
+    for (size_t f = 0; f < p.faces.size(); ++f) {
+      Vec3 n;
+      double d;
+      face_plane(p, f, n, d);
+      if (!n.allFinite()) continue;
+      const auto& face = p.faces[f];
+      for (size_t k = 0; k < face.size(); ++k) {
+        Vec3 e = p.vertices[face[(k + 1) % face.size()]] - p.vertices[face[k]];
+        e -= e.dot(n) * n;
+        if (!(e.norm() > 0)) continue;
+        e.normalize();
+        Mat3 R;
+        R.col(0) = n;
+        R.col(1) = e;
+        R.col(2) = n.cross(e);
+        const Vec3 x = extents(R);
+        if (x.prod() < volume * (1 - 1e-12)) {
+          volume = x.prod();
+          best = x;
+        }
+      }
+    }
+    std::sort(best.data(), best.data() + 3, std::greater<double>());
+    return best;
+  };
+  int checked = 0;
+  for (const auto& [t10, seed] : {std::pair{20.0, 9}, std::pair{40.0, 3}, std::pair{8.0, 5}}) {
+    const FragmentResult r = fragment(request(t10, static_cast<std::uint64_t>(seed)), settings());
+    for (const Fragment& f : r.fragments) {
+      const Vec3 I = principal_frame(mass_properties(f.cell).inertia_per_density).moments;
+      if (f.cell.faces.size() > 64 || std::abs(I[0] - I[1]) <= 1e-6 * I[2] || std::abs(I[1] - I[2]) <= 1e-6 * I[2]) continue;
+      const Vec3 a = principal_box_extents(f.cell), b = full(f.cell);
+      for (int k = 0; k < 3; ++k) ASSERT_EQ(a[k], b[k]) << "t10 " << t10 << ", cell " << checked;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100);
 }
 
 // A cell of the unit cube [lo, hi] (unit coordinates).
