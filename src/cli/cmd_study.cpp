@@ -167,7 +167,8 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
   csv << "\"reference (step bound / 10)\"," << rt.wall << "," << rt.cpu << "," << rt.broken_first << "," << rt.steps << ",0,"
       << rt.secondary_events << ",0,0," << rt.secondary_energy << ",0,0," << rt.rebreaks << ",0," << rt.kinetic_end << ",0,"
       << rt.created << "," << rt.created / rt.impact << "," << rt.mass_error << "," << rt.face_on_error << ",0\n";
-  std::vector<double> cost, err;
+  std::vector<double> cost, cost_lo, cost_hi, err;
+  double error_noise = 0.0;  // the noise floor's normalised error
   std::vector<FollowStats> totals;
   std::vector<FollowErrors> errors;
   for (size_t i = 0; i < grid.size(); ++i) {
@@ -219,7 +220,11 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
                             {"noise_floor", noise_floor}});
     if (!noise_floor) {
       cost.push_back(t.cpu);
+      cost_lo.push_back(std::min(t.cpu, *std::min_element(cpu_runs[i].begin(), cpu_runs[i].end())));
+      cost_hi.push_back(std::max(t.cpu, *std::max_element(cpu_runs[i].begin(), cpu_runs[i].end())));
       err.push_back(std::max(e.normalised, 1e-3));
+    } else {
+      error_noise = std::max(error_noise, e.normalised);
     }
   }
   const auto front = report::pareto_front(cost, err);
@@ -229,6 +234,18 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
     default_on_front = default_on_front || i == 0;
   }
   j["default_on_pareto_front"] = default_on_front;
+  // The front with the measurements' noise: a setting dominates another only if it is no worse on
+  // the medians and better beyond the noise, its slowest run faster than the other's fastest or
+  // its error lower by more than the noise floor's (report::pareto_front_beyond_noise).
+  const auto robust = report::pareto_front_beyond_noise(cost, cost_lo, cost_hi, err, error_noise);
+  bool default_on_robust = false;
+  j["pareto_front_beyond_noise"] = nlohmann::ordered_json::array();
+  for (size_t i : robust) {
+    j["pareto_front_beyond_noise"].push_back(grid[i].name);
+    default_on_robust = default_on_robust || i == 0;
+  }
+  j["pareto_error_noise"] = error_noise;
+  j["default_on_pareto_front_beyond_noise"] = default_on_robust;
   write_file_atomic(out.file("study.csv"), csv.str());
   write_file_atomic(out.file("study.json"), j.dump(2) + "\n");
   report::Chart ch;
@@ -246,7 +263,8 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
   ch.series = {all, pf};
   report::write_png(ch, out.file("study.png").string());
   out.commit();
-  std::cerr << "study --followup: results in " << o.out << (default_on_front ? " (default on the Pareto front)\n" : "\n");
+  std::cerr << "study --followup: results in " << o.out << " (default " << (default_on_front ? "on" : "off")
+            << " the Pareto front of the medians, " << (default_on_robust ? "on" : "off") << " the front beyond the noise)\n";
   return 0;
 }
 

@@ -426,4 +426,44 @@ std::vector<std::size_t> pareto_front(const std::vector<double>& cost, const std
   return front;
 }
 
+std::vector<std::size_t> pareto_front_beyond_noise(const std::vector<double>& cost, const std::vector<double>& cost_lo,
+                                                   const std::vector<double>& cost_hi, const std::vector<double>& error,
+                                                   double error_noise) {
+  const size_t n = cost.size();
+  if (cost_lo.size() != n || cost_hi.size() != n || error.size() != n) {
+    throw InputError("pareto_front_beyond_noise: " + std::to_string(n) + " costs, " + std::to_string(cost_lo.size()) +
+                     " lower and " + std::to_string(cost_hi.size()) + " upper costs, " + std::to_string(error.size()) +
+                     " errors");
+  }
+  if (!std::isfinite(error_noise) || error_noise < 0) {
+    throw InputError("pareto_front_beyond_noise: the error noise must be a finite number >= 0");
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(cost[i]) || !std::isfinite(cost_lo[i]) || !std::isfinite(cost_hi[i]) || !std::isfinite(error[i])) {
+      throw InputError("pareto_front_beyond_noise: point " + std::to_string(i) + " has a value that is not a finite number");
+    }
+    if (!(cost_lo[i] <= cost[i] && cost[i] <= cost_hi[i])) {
+      throw InputError("pareto_front_beyond_noise: point " + std::to_string(i) + ": its median cost is outside its runs' range");
+    }
+  }
+  // O(n^2): a study has tens of settings.
+  auto dominates = [&](size_t j, size_t i) {
+    const bool no_worse = cost[j] <= cost[i] && error[j] <= error[i];
+    const bool better = cost_hi[j] < cost_lo[i] || error[j] < error[i] - error_noise;
+    return no_worse && better;
+  };
+  std::vector<size_t> front;
+  for (size_t i = 0; i < n; ++i) {
+    bool dominated = false;
+    for (size_t j = 0; j < n && !dominated; ++j) dominated = j != i && dominates(j, i);
+    if (!dominated) front.push_back(i);
+  }
+  std::sort(front.begin(), front.end(), [&](size_t a, size_t b) {
+    if (cost[a] != cost[b]) return cost[a] < cost[b];
+    if (error[a] != error[b]) return error[a] < error[b];
+    return a < b;
+  });
+  return front;
+}
+
 }  // namespace breaksim::report

@@ -82,4 +82,17 @@ void write_png_grid(const std::vector<Chart>& charts, int rows, int cols, const 
 /// differ or a value is NaN or infinite.
 std::vector<std::size_t> pareto_front(const std::vector<double>& cost, const std::vector<double>& error);
 
+/// The Pareto front when the costs are noisy (repeated runs) and the errors carry a noise floor:
+/// point j dominates point i when it is no worse on the medians (cost[j] <= cost[i] and
+/// error[j] <= error[i]) and better beyond the noise in one of the two: its slowest run faster
+/// than i's fastest (cost_hi[j] < cost_lo[i]), or its error lower by more than `error_noise`
+/// (error[j] < error[i] - error_noise). cost is the median of each point's runs, cost_lo and
+/// cost_hi their smallest and largest. With no spread and no error noise this is
+/// pareto_front(). Returns the indices of the points no other point dominates, sorted as
+/// pareto_front(). Throws InputError if the lengths differ, a value is not finite, a median is
+/// outside its runs' range or error_noise is negative.
+std::vector<std::size_t> pareto_front_beyond_noise(const std::vector<double>& cost, const std::vector<double>& cost_lo,
+                                                   const std::vector<double>& cost_hi, const std::vector<double>& error,
+                                                   double error_noise);
+
 }  // namespace breaksim::report

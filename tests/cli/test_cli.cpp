@@ -1,5 +1,7 @@
 // End-to-end tests of the breaksim executable: output format and exit codes.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include <array>
@@ -383,6 +385,11 @@ TEST(CliStudy, FollowupModeComparesEverySettingWithTheReference) {
     const auto& runs = js["configs"][0]["cpu_seconds_runs"];
     ASSERT_EQ(runs.size(), 2u);
     EXPECT_NEAR(js["configs"][0]["cpu_seconds"].get<double>(), 0.5 * (runs[0].get<double>() + runs[1].get<double>()), 1e-12);
+    // The front beyond the noise keeps every setting of the plain front (it needs more to dominate).
+    EXPECT_GE(js["pareto_error_noise"].get<double>(), 0.0);
+    const auto& robust = js["pareto_front_beyond_noise"];
+    for (const auto& name : js["pareto_front"]) EXPECT_NE(std::find(robust.begin(), robust.end(), name), robust.end()) << name;
+    if (js["default_on_pareto_front"].get<bool>()) EXPECT_TRUE(js["default_on_pareto_front_beyond_noise"].get<bool>());
   }
   // The reference takes about ten times the steps of the default.
   auto steps = [&](const std::string& row) {

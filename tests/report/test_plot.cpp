@@ -456,5 +456,32 @@ TEST(ParetoFront, TiesAndEdgeCases) {
   EXPECT_THROW(pareto_front({1.0, std::numeric_limits<double>::quiet_NaN()}, {1.0, 2.0}), InputError);
 }
 
+TEST(ParetoFront, BeyondNoiseWithoutNoiseIsThePlainFront) {
+  const std::vector<double> cost = {5.0, 1.0, 3.0, 2.0, 4.0, 3.0, 8.0, 2.0};
+  const std::vector<double> error = {1.0, 9.0, 4.0, 6.0, 5.0, 2.0, 0.5, 7.0};
+  EXPECT_EQ(pareto_front_beyond_noise(cost, cost, cost, error, 0.0), pareto_front(cost, error));
+  EXPECT_EQ(
+      pareto_front_beyond_noise({1.0, 1.0, 1.0, 2.0}, {1.0, 1.0, 1.0, 2.0}, {1.0, 1.0, 1.0, 2.0}, {5.0, 5.0, 6.0, 5.0}, 0.0),
+      pareto_front({1.0, 1.0, 1.0, 2.0}, {5.0, 5.0, 6.0, 5.0}));
+}
+
+TEST(ParetoFront, BeyondNoiseNeedsABetterPointToBeBetterBeyondTheNoise) {
+  // The study's case: point 0 (median 26.5 s, runs 25.2-27.5, error 0.87); point 1 slightly
+  // faster and more accurate on the medians (26.4 s, runs 24.6-29.5, error 0.85), within both
+  // noises (error noise 0.27): 1 dominates 0 on the medians only.
+  const std::vector<double> cost = {26.5, 26.4}, lo = {25.2, 24.6}, hi = {27.5, 29.5}, error = {0.87, 0.85};
+  EXPECT_EQ(pareto_front(cost, error), (std::vector<size_t>{1}));
+  EXPECT_EQ(pareto_front_beyond_noise(cost, lo, hi, error, 0.27), (std::vector<size_t>{1, 0}));
+  // Faster beyond the runs' spread (slowest run 25.1 s < 25.2 s) and no less accurate: dominates.
+  EXPECT_EQ(pareto_front_beyond_noise({26.5, 24.0}, {25.2, 23.5}, {27.5, 25.1}, error, 0.27), (std::vector<size_t>{1}));
+  // More accurate beyond the error noise, no slower on the medians: dominates.
+  EXPECT_EQ(pareto_front_beyond_noise(cost, lo, hi, {0.87, 0.5}, 0.27), (std::vector<size_t>{1}));
+  // Faster beyond the spread but less accurate: a trade-off, both on the front.
+  EXPECT_EQ(pareto_front_beyond_noise({26.5, 18.2}, {25.2, 17.5}, {27.5, 19.8}, {0.87, 1.0}, 0.27), (std::vector<size_t>{1, 0}));
+  EXPECT_THROW(pareto_front_beyond_noise(cost, lo, hi, error, -1.0), InputError);
+  EXPECT_THROW(pareto_front_beyond_noise(cost, hi, hi, error, 0.0), InputError);  // a median below its runs
+  EXPECT_THROW(pareto_front_beyond_noise(cost, lo, hi, {0.87}, 0.0), InputError);
+}
+
 }  // namespace
 }  // namespace breaksim::report
