@@ -223,8 +223,8 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
       cost_lo.push_back(std::min(t.cpu, *std::min_element(cpu_runs[i].begin(), cpu_runs[i].end())));
       cost_hi.push_back(std::max(t.cpu, *std::max_element(cpu_runs[i].begin(), cpu_runs[i].end())));
       err.push_back(std::max(e.normalised, 1e-3));
-    } else {
-      error_noise = std::max(error_noise, e.normalised);
+    } else if (!(e.normalised <= error_noise)) {
+      error_noise = e.normalised;  // NaN stays NaN (no front beyond the noise then)
     }
   }
   const auto front = report::pareto_front(cost, err);
@@ -237,15 +237,22 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
   // The front with the measurements' noise: a setting dominates another only if it is no worse on
   // the medians and better beyond the noise, its slowest run faster than the other's fastest or
   // its error lower by more than the noise floor's (report::pareto_front_beyond_noise).
-  const auto robust = report::pareto_front_beyond_noise(cost, cost_lo, cost_hi, err, error_noise);
+  // (Without a finite noise floor, e.g. a NaN error, there is none: null in the JSON.)
   bool default_on_robust = false;
-  j["pareto_front_beyond_noise"] = nlohmann::ordered_json::array();
-  for (size_t i : robust) {
-    j["pareto_front_beyond_noise"].push_back(grid[i].name);
-    default_on_robust = default_on_robust || i == 0;
+  if (std::isfinite(error_noise)) {
+    const auto robust = report::pareto_front_beyond_noise(cost, cost_lo, cost_hi, err, error_noise);
+    j["pareto_front_beyond_noise"] = nlohmann::ordered_json::array();
+    for (size_t i : robust) {
+      j["pareto_front_beyond_noise"].push_back(grid[i].name);
+      default_on_robust = default_on_robust || i == 0;
+    }
+    j["pareto_error_noise"] = error_noise;
+    j["default_on_pareto_front_beyond_noise"] = default_on_robust;
+  } else {
+    j["pareto_front_beyond_noise"] = nullptr;
+    j["pareto_error_noise"] = nullptr;
+    j["default_on_pareto_front_beyond_noise"] = nullptr;
   }
-  j["pareto_error_noise"] = error_noise;
-  j["default_on_pareto_front_beyond_noise"] = default_on_robust;
   write_file_atomic(out.file("study.csv"), csv.str());
   write_file_atomic(out.file("study.json"), j.dump(2) + "\n");
   report::Chart ch;

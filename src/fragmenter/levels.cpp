@@ -151,7 +151,10 @@ bool make_seeds_own_cells(const std::vector<Vec3>& s, std::vector<double>& w, do
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](int a, int b) { return s[a].x() < s[b].x(); });
-  // The seeds and weights in that order, one array per quantity.
+  // The seeds and weights in that order, one array per quantity. (dx^2 + dy^2) + dz^2 below is
+  // the order in which Eigen 3.4 sums (s_i - s_j).squaredNorm() of a Vector3d (a packet of two,
+  // then the third); test Levels.OwnCellRelaxationIsThePlainDoubleLoop checks the weights
+  // against that plain loop bit for bit.
   std::vector<double> x(n), y(n), z(n), ws(n);
   for (int a = 0; a < n; ++a) {
     const Vec3& p = s[static_cast<size_t>(order[a])];

@@ -428,6 +428,13 @@ struct Lane::Impl {
       }
       if (!alone) continue;
       if (!off_anvil && st.x.z() - 0.5 * b->size < 0.1 * b->size) continue;  // still at the anvil
+      if (fixed_anvil && !off_anvil) {
+        // Moving up beside the anvil (its bounding sphere not wholly over the top face) with part
+        // of it possibly below the top face: it could still fly into the side.
+        const double r = units::length_to_si(b->radius);
+        const bool over_top = std::abs(st.x.x()) + r <= L_anvil && std::abs(st.x.y()) + r <= L_anvil;
+        if (!over_top && st.x.z() - r <= 0) continue;
+      }
       b->ballistic = true;
       b->t_free = t;
       b->x0 = st.x;
@@ -917,9 +924,10 @@ struct Lane::Impl {
   static double lowest_vertex_height(const Body& b) { return -reach(b.rb.get(), btVector3(0, 0, -1)); }
   // A lower bound on the distance of a body's hull from the fixed anvil's box (|x|, |y| <= h,
   // -h/2 <= z <= 0, sim units), from its bounding sphere (centroid c, radius r): the centroid's
-  // distance from the box less r. Over the top face it is at most the lowest vertex's height;
-  // past the anvil's edge, where that height says nothing (it is negative once the body is
-  // below the top face), it is the gap to the side.
+  // distance from the box less r. Over the top face it is at most the lowest vertex's height
+  // (up to rounding: the step bound uses it there only to skip bodies out of reach, as the
+  // centroid's height less r did before); past the anvil's edge, where that height says nothing
+  // (it is negative once the body is below the top face), it is the gap to the side.
   double anvil_sphere_gap(const btVector3& c, double r) const {
     const double h = units::length_to_sim(L_anvil);
     const double dx = std::max(0.0, std::abs(c.x()) - h), dy = std::max(0.0, std::abs(c.y()) - h);
@@ -1213,7 +1221,13 @@ struct Lane::Impl {
       // cannot limit the step, whatever its gap (the bound below at a zero gap)
       if (!(U > 0) || !(std::min(cap, std::max(a / U, it.own)) < dt)) continue;
       double gap = 0.0;
-      if (anvil_mass == 0.0) gap = std::max({0.0, lowest_vertex_height(*b), sphere_gap});
+      if (anvil_mass == 0.0) {
+        gap = std::max(0.0, lowest_vertex_height(*b));
+        // Past the edge (or below the anvil) the side's gap; over the top face the vertex's
+        // height alone, as before.
+        const double h = units::length_to_sim(L_anvil);
+        if (std::abs(it.c.x()) > h || std::abs(it.c.y()) > h || it.c.z() < -0.5 * h) gap = std::max(gap, sphere_gap);
+      }
       double pair_dt = U > 0 ? std::min(cap, std::max((gap + a) / U, it.own)) : INFINITY;
       if (H > cap && U > 0) pair_dt = std::max(gap / U - kFreeApproachCaps * cap, pair_dt);  // free until near the anvil
       dt = std::min(dt, pair_dt);

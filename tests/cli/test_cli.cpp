@@ -385,11 +385,21 @@ TEST(CliStudy, FollowupModeComparesEverySettingWithTheReference) {
     const auto& runs = js["configs"][0]["cpu_seconds_runs"];
     ASSERT_EQ(runs.size(), 2u);
     EXPECT_NEAR(js["configs"][0]["cpu_seconds"].get<double>(), 0.5 * (runs[0].get<double>() + runs[1].get<double>()), 1e-12);
-    // The front beyond the noise keeps every setting of the plain front (it needs more to dominate).
-    EXPECT_GE(js["pareto_error_noise"].get<double>(), 0.0);
+    // The front beyond the noise keeps every setting of the plain front (it needs more to
+    // dominate), with the noise floor row's normalised error as the error noise.
+    double floor_error = -1.0;
+    for (const auto& c : js["configs"]) {
+      if (c["noise_floor"].get<bool>()) floor_error = std::max(floor_error, c["normalised_error"].get<double>());
+    }
+    ASSERT_GE(floor_error, 0.0);
+    EXPECT_EQ(js["pareto_error_noise"].get<double>(), floor_error);
     const auto& robust = js["pareto_front_beyond_noise"];
-    for (const auto& name : js["pareto_front"]) EXPECT_NE(std::find(robust.begin(), robust.end(), name), robust.end()) << name;
-    if (js["default_on_pareto_front"].get<bool>()) EXPECT_TRUE(js["default_on_pareto_front_beyond_noise"].get<bool>());
+    for (const auto& name : js["pareto_front"]) {
+      EXPECT_NE(std::find(robust.begin(), robust.end(), name), robust.end()) << name;
+    }
+    if (js["default_on_pareto_front"].get<bool>()) {
+      EXPECT_TRUE(js["default_on_pareto_front_beyond_noise"].get<bool>());
+    }
   }
   // The reference takes about ten times the steps of the default.
   auto steps = [&](const std::string& row) {

@@ -2,6 +2,7 @@
 // for pairs that cannot touch, progeny collected as spawned, one work queue over specs.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "scene/drop_scene.hpp"
@@ -127,21 +128,33 @@ TEST(Followup, PastTheAnvilsEdgeOnlyItsSideCanLimitTheStep) {
 TEST(Followup, ThrownAtTheAnvilsSideDoesNotTunnel) {
   // A 0.25 mm fragment at 60 m/s into the side of the anvil, 2 mm away and 1 mm below its top
   // face: it is not released to closed-form flight (it would pass through the anvil, as it did
-  // before 2026-12-20), the step shrinks as it nears the side, it hits it (an event) and its
-  // hull never goes deeper into the box than max_motion_fraction x its size.
+  // before 2026-12-20), the step shrinks as it nears the side, it hits it (an event) and no
+  // hull vertex goes deeper into the box than max_motion_fraction x its size (gravity off).
+  // Also corner down, its centroid 0.18 mm above the top face (0.72 edges, where the rule for
+  // bodies moving up released it) and its lowest corner 0.036 mm below, rising at 0.5 m/s.
   const double edge = 0.25e-3, half = 0.05;
-  SimSettings s;
-  Lane lane(copper(), s, 1);
-  lane.add(cube(edge, Vec3(half + 2e-3 + edge / 2, 0, -1e-3), Vec3(-60, 0, 0)));
-  double deepest = INFINITY;  // smallest x of the hull (m)
-  for (int k = 0; k < 100000 && lane.events().empty(); ++k) {
-    lane.step(1.0);
-    const BodyView b = lane.bodies()[0];
-    for (const Vec3& p : b.local_shape.vertices) deepest = std::min(deepest, (b.position + b.rotation * p).x());
+  const Mat3 corner_down = Eigen::Quaterniond::FromTwoVectors(Vec3(1, 1, 1).normalized(), Vec3(0, 0, 1)).toRotationMatrix();
+  for (const auto& [z, vz] : {std::pair{-1e-3, 0.0}, std::pair{0.18e-3, 0.5}}) {
+    SimSettings s;
+    s.gravity = 0;
+    Lane lane(copper(), s, 1);
+    InitialBody ib = cube(edge, Vec3::Zero(), Vec3(-60, 0, vz));
+    ib.shape = transformed(ib.shape, vz > 0 ? corner_down : Mat3::Identity(), Vec3(half + 2e-3 + edge, 0, z));
+    lane.add(ib);
+    double deepest = 0.0;  // deepest hull vertex inside the anvil's box (m)
+    for (int k = 0; k < 100000 && lane.events().empty(); ++k) {
+      lane.step(1.0);
+      const BodyView b = lane.bodies()[0];
+      for (const Vec3& p : b.local_shape.vertices) {
+        const Vec3 q = b.position + b.rotation * p;
+        deepest = std::max(deepest, std::min({half - std::abs(q.x()), half - std::abs(q.y()), -q.z(), q.z() + 0.5 * half}));
+      }
+    }
+    ASSERT_FALSE(lane.events().empty()) << vz;
+    EXPECT_FALSE(lane.bodies()[0].ballistic) << vz;
+    EXPECT_LT(deepest, 1.5 * s.max_motion_fraction * edge) << vz;
+    EXPECT_EQ(lane.events().front().body_b, -1) << vz;
   }
-  ASSERT_FALSE(lane.events().empty());
-  EXPECT_GT(deepest, half - 1.5 * s.max_motion_fraction * edge);
-  EXPECT_EQ(lane.events().front().body_b, -1);
 }
 
 TEST(Followup, ApproachToTheAnvilPenetratesAtMostTheAllowance) {
