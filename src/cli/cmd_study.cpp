@@ -220,8 +220,10 @@ int run_followup_study(const StudyOptions& o, const std::vector<model::Material>
                             {"noise_floor", noise_floor}});
     if (!noise_floor) {
       cost.push_back(t.cpu);
-      cost_lo.push_back(std::min(t.cpu, *std::min_element(cpu_runs[i].begin(), cpu_runs[i].end())));
-      cost_hi.push_back(std::max(t.cpu, *std::max_element(cpu_runs[i].begin(), cpu_runs[i].end())));
+      // t.cpu is the median of these runs (the first run alone when not repeated).
+      const auto [fastest, slowest] = std::minmax_element(cpu_runs[i].begin(), cpu_runs[i].end());
+      cost_lo.push_back(*fastest);
+      cost_hi.push_back(*slowest);
       err.push_back(std::max(e.normalised, 1e-3));
     } else if (!(e.normalised <= error_noise)) {
       error_noise = e.normalised;  // NaN stays NaN (no front beyond the noise then)

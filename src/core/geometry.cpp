@@ -77,9 +77,9 @@ Vec3 extents_in(const ConvexPolyhedron& p, const Mat3& R) {
 // below `limit` (the box only grows with more vertices, so such a frame cannot win); else true
 // with the full extents in `x`. Same arithmetic as extents_in, so a winning frame's extents are
 // bitwise the same.
-bool extents_below(const std::vector<Vec3>& vertices, const Mat3& R, double limit, Vec3& x) {
+bool extents_below(const ConvexPolyhedron& p, const Mat3& R, double limit, Vec3& x) {
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-  for (const Vec3& v : vertices) {
+  for (const Vec3& v : p.vertices) {
     const Vec3 q = R.transpose() * v;
     lo = lo.cwiseMin(q);
     hi = hi.cwiseMax(q);
@@ -169,10 +169,9 @@ Vec3 principal_box_extents(const ConvexPolyhedron& p) {
   double best_volume = INFINITY;
   const std::vector<size_t> faces = box_faces(p);
   const BoxBound bound(p);
-
   auto candidate = [&](const Mat3& R) {
     Vec3 x;
-    if (extents_below(p.vertices, R, best_volume * (1 - 1e-12), x)) {
+    if (extents_below(p, R, best_volume * (1 - 1e-12), x)) {
       best_volume = x.prod();
       best = x;
       best_R = R;
@@ -218,7 +217,7 @@ Vec3 principal_box_extents(const ConvexPolyhedron& p) {
       R.col(1) = e;
       R.col(2) = n.cross(e);
       Vec3 x;
-      if (extents_below(p.vertices, R, best_volume * (1 - 1e-12), x)) {
+      if (extents_below(p, R, best_volume * (1 - 1e-12), x)) {
         best_volume = x.prod();
         best = x;
         best_R = R;

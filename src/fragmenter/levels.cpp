@@ -163,23 +163,20 @@ bool make_seeds_own_cells(const std::vector<Vec3>& s, std::vector<double>& w, do
     z[a] = p.z();
     ws[a] = w[static_cast<size_t>(order[a])];
   }
-  // Changes are numbered from 1; stamp[k]: the number of k's last change (0: none). The log
-  // lists every change (the seed, in increasing number). row_start[a]: the number of the last
-  // change before row a began in the last sweep; row_end[a]: the end of its candidates then.
-  std::vector<std::uint64_t> stamp(n, 0), row_start(n, 0);
+  // Changes are numbered from 1; stamp[k]: the number of k's last change (0: none). changed[m]
+  // is the seed of change m + 1. row_start[a]: the number of changes before row a began in the
+  // last sweep; row_end[a]: the end of its candidates then.
+  std::vector<size_t> stamp(n, 0), row_start(n, 0);
   std::vector<int> row_end(n, -1);
-  std::vector<int> log_seed;
-  std::vector<std::uint64_t> log_stamp;
-  std::uint64_t changes = 0;
+  std::vector<int> changed;
   // One pair, as the plain loop; true if w_a changed. An update that leaves the weight as it
   // was is no change: w_i + lim can read back as w_j - w_i > lim by one rounding, and the plain
   // loop then "changed" the same value in every sweep up to the last one.
   auto set = [&](int k, double v) {
     if (v == ws[k]) return false;
     ws[k] = v;
-    stamp[k] = ++changes;
-    log_seed.push_back(k);
-    log_stamp.push_back(changes);
+    changed.push_back(k);
+    stamp[k] = changed.size();
     return true;
   };
   auto relax = [&](int a, int b) {
@@ -192,48 +189,45 @@ bool make_seeds_own_cells(const std::vector<Vec3>& s, std::vector<double>& w, do
     }
     return false;
   };
-  std::vector<int> todo;
-  for (int sweep = 0; sweep < 50; ++sweep) {
+  std::vector<int> recheck;
+  bool settled = false;
+  for (int sweep = 0; sweep < 50 && !settled; ++sweep) {
     const auto [mn, mx] = std::minmax_element(ws.begin(), ws.end());
     const double reach = std::sqrt(std::max(0.0, (*mx - *mn) / c));
-    const std::uint64_t changes_before = changes;
+    const size_t changes_before = changed.size();
     for (int a = 0; a < n; ++a) {
       // The candidates: the seeds after a closer than `reach` along x (x is sorted).
       const int end = static_cast<int>(
           std::partition_point(x.begin() + a + 1, x.end(), [&](double xb) { return xb - x[a] < reach; }) - x.begin());
-      const std::uint64_t since = row_start[a];
+      const size_t since = row_start[a];
       const int old_end = row_end[a];
-      row_start[a] = changes;
+      row_start[a] = changed.size();
       row_end[a] = end;
       if (sweep == 0 || stamp[a] > since) {
         for (int b = a + 1; b < end; ++b) relax(a, b);
         continue;
       }
       // Only the pairs with b changed since, or beyond the last sweep's candidates.
-      todo.clear();
-      const auto from = std::upper_bound(log_stamp.begin(), log_stamp.end(), since) - log_stamp.begin();
-      for (auto k = static_cast<size_t>(from); k < log_seed.size(); ++k) {
-        const int b = log_seed[k];
-        if (b > a && b < std::min(end, old_end)) todo.push_back(b);
+      recheck.clear();
+      for (size_t m = since; m < changed.size(); ++m) {
+        const int b = changed[m];
+        if (b > a && b < std::min(end, old_end)) recheck.push_back(b);
       }
-      for (int b = std::max(a + 1, old_end); b < end; ++b) todo.push_back(b);
-      std::sort(todo.begin(), todo.end());
-      todo.erase(std::unique(todo.begin(), todo.end()), todo.end());
-      for (size_t k = 0; k < todo.size(); ++k) {
-        if (relax(a, todo[k])) {
+      for (int b = std::max(a + 1, old_end); b < end; ++b) recheck.push_back(b);
+      std::sort(recheck.begin(), recheck.end());
+      recheck.erase(std::unique(recheck.begin(), recheck.end()), recheck.end());
+      for (const int b : recheck) {
+        if (relax(a, b)) {
           // w_a changed: every later pair of the row can bind again.
-          for (int b = todo[k] + 1; b < end; ++b) relax(a, b);
+          for (int later = b + 1; later < end; ++later) relax(a, later);
           break;
         }
       }
     }
-    if (changes == changes_before) {
-      for (int a = 0; a < n; ++a) w[static_cast<size_t>(order[a])] = ws[a];
-      return true;
-    }
+    settled = changed.size() == changes_before;
   }
   for (int a = 0; a < n; ++a) w[static_cast<size_t>(order[a])] = ws[a];
-  return false;
+  return settled;
 }
 
 Tessellation fit_weights(Tessellator& tess, Layout& L, const FitOptions& o, int& tessellations, bool warm) {

@@ -928,6 +928,11 @@ struct Lane::Impl {
   // (up to rounding: the step bound uses it there only to skip bodies out of reach, as the
   // centroid's height less r did before); past the anvil's edge, where that height says nothing
   // (it is negative once the body is below the top face), it is the gap to the side.
+  // The centroid c (sim units) is over the anvil's footprint and not below its bottom.
+  bool over_anvil_top(const btVector3& c) const {
+    const double h = units::length_to_sim(L_anvil);
+    return std::abs(c.x()) <= h && std::abs(c.y()) <= h && c.z() >= -0.5 * h;
+  }
   double anvil_sphere_gap(const btVector3& c, double r) const {
     const double h = units::length_to_sim(L_anvil);
     const double dx = std::max(0.0, std::abs(c.x()) - h), dy = std::max(0.0, std::abs(c.y()) - h);
@@ -1225,8 +1230,7 @@ struct Lane::Impl {
         gap = std::max(0.0, lowest_vertex_height(*b));
         // Past the edge (or below the anvil) the side's gap; over the top face the vertex's
         // height alone, as before.
-        const double h = units::length_to_sim(L_anvil);
-        if (std::abs(it.c.x()) > h || std::abs(it.c.y()) > h || it.c.z() < -0.5 * h) gap = std::max(gap, sphere_gap);
+        if (!over_anvil_top(it.c)) gap = std::max(gap, sphere_gap);
       }
       double pair_dt = U > 0 ? std::min(cap, std::max((gap + a) / U, it.own)) : INFINITY;
       if (H > cap && U > 0) pair_dt = std::max(gap / U - kFreeApproachCaps * cap, pair_dt);  // free until near the anvil
