@@ -51,10 +51,25 @@ double thread_cpu_seconds() {
 }
 }  // namespace
 
+std::vector<std::size_t> lane_order(const std::vector<DropSpec>& specs, const std::vector<LaneJob>& jobs) {
+  std::vector<double> key(jobs.size());
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const DropSpec& spec = specs[jobs[j].spec];
+    const double e = 0.5 * spec.impact_velocity * spec.impact_velocity;
+    key[j] =
+        Lane::first_fracture_energy(spec.material, derive_seed(spec.seed, static_cast<std::uint64_t>(jobs[j].lane)), spec.size) /
+        e;
+  }
+  std::vector<std::size_t> order(jobs.size());
+  for (size_t j = 0; j < order.size(); ++j) order[j] = j;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return key[a] < key[b]; });
+  return order;
+}
+
 LaneResult run_drop_lane(const DropSpec& spec, int lane_index) {
   LaneResult res;
   std::vector<LaneSnapshot>* snapshots = spec.snapshot_interval > 0 ? &res.snapshots : nullptr;
-  const std::uint64_t lane_seed = splitmix64(splitmix64(spec.seed) ^ static_cast<std::uint64_t>(lane_index));
+  const std::uint64_t lane_seed = derive_seed(spec.seed, static_cast<std::uint64_t>(lane_index));
   model::Rng rng(lane_seed);
   ConvexPolyhedron shape = scaled_to_sieve_size(spec.shape, spec.size);
   if (spec.random_orientation) {
@@ -205,6 +220,7 @@ std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int thread
   if (g_executor) {
     g_executor->run(specs, jobs, threads_asked, t0, outputs, progress);
   } else {
+    const std::vector<std::size_t> order = lane_order(specs, jobs);
     std::atomic<size_t> next{0};
     std::mutex mutex;  // guards done, error and the condition variable
     std::condition_variable cv;
@@ -212,7 +228,8 @@ std::vector<DropResult> run_drops(const std::vector<DropSpec>& specs, int thread
     int error_lane = -1;
     std::exception_ptr first_error;  // rethrown with its type (InputError: exit 2, bad_alloc, ...)
     auto worker = [&] {
-      for (size_t j = next++; j < jobs.size(); j = next++) {
+      for (size_t k = next++; k < jobs.size(); k = next++) {
+        const size_t j = order[k];
         try {
           outputs[j] = run_timed_lane(specs, jobs[j], t0);
         } catch (...) {  // kept with its type: rethrown on the calling thread

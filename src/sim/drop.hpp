@@ -100,6 +100,13 @@ struct LaneJob {
   int lane = 0;
 };
 
+/// The order in which run_drops' threads take `jobs` (indices into it): the lanes most likely to
+/// break first, by their particle's fracture energy (Lane::first_fracture_energy) over the
+/// spec's nominal specific impact energy v^2/2, ascending (ties in job order). A breaking lane
+/// costs hundreds of times an unbroken one, so the long lanes start first and the short ones
+/// fill the threads at the end. Only the wall time depends on it: each lane's result is its own.
+std::vector<std::size_t> lane_order(const std::vector<DropSpec>& specs, const std::vector<LaneJob>& jobs);
+
 /// Everything run_drops gathers from one lane.
 struct LaneOutput {
   DropParticle particle;

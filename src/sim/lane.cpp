@@ -55,6 +55,24 @@ public:
     btDiscreteDynamicsWorld::solveConstraints(info);
     solver_seconds += seconds_since(t0);
   }
+  // Bullet's pass integrates every active body's whole transform (a quaternion round trip, a
+  // sine and a cosine) only to compare the translation with the body's CCD threshold; the
+  // sweep and its predictive manifold follow only past it. The translation is the same sum as
+  // Bullet's (origin + v dt), so the same bodies reach Bullet's own per-body pass, in the same
+  // order: the results are Bullet's bit for bit.
+  void createPredictiveContacts(btScalar dt) override {
+    releasePredictiveContacts();
+    const bool ccd = getDispatchInfo().m_useContinuous;
+    for (int i = 0; i < m_nonStaticRigidBodies.size(); ++i) {
+      btRigidBody* body = m_nonStaticRigidBodies[i];
+      body->setHitFraction(1.0);
+      if (!ccd || !body->isActive() || body->isStaticOrKinematicObject()) continue;
+      const btVector3& x = body->getWorldTransform().getOrigin();
+      const double motion2 = ((x + body->getLinearVelocity() * dt) - x).length2();
+      const double threshold2 = body->getCcdSquareMotionThreshold();
+      if (threshold2 != 0 && threshold2 < motion2) createPredictiveContactsInternal(&body, 1, dt);
+    }
+  }
 };
 
 // A dispatcher that knows its lane (for the near callback; no global state) and may run the
@@ -215,8 +233,10 @@ struct Lane::Impl {
   double fines_mass = 0.0, initial_mass = 0.0, max_mass_error = 0.0;
   double energy_created = 0.0, replacement_created = 0.0, fines_energy = 0.0;
   double last_energy = NAN;
-  std::map<std::pair<int, int>, bool> in_contact;  // pairs touching at the last step
-  std::vector<int> touching;                       // per body index: touching anything
+  // Pairs touching at the last step, with their mean contact normal (unit, sim frame, pushing
+  // the first body away from the second).
+  std::map<std::pair<int, int>, btVector3> in_contact;
+  std::vector<int> touching;  // per body index: touching anything
   int broken = 0;
   LaneTiming timing;
   std::vector<Body*> by_id;  // id -> body (nullptr once broken)
@@ -717,7 +737,10 @@ struct Lane::Impl {
     for (const Breakage& x : broke) break_body(*x.body, x.p, x.n, x.vn, x.inv_m, x.t10);
     broke_last_step = !broke.empty();  // in_contact below still names the parents
     in_contact.clear();
-    for (const auto& [key, tc] : now) in_contact[key] = true;
+    for (const auto& [key, tc] : now) {
+      const Vec3 n = tc.n.norm() > 0 ? Vec3(tc.n.normalized()) : Vec3::Zero();
+      in_contact[key] = vec_bt(n);
+    }
   }
 
   // --- pair separation bound (narrowphase skipping)
@@ -1209,13 +1232,23 @@ struct Lane::Impl {
       // The anvil fills z <= 0 (top face at z = 0): the lowest hull vertex's height bounds the
       // gap, and past the anvil's edge the bounding sphere's gap to the box's side.
       double U = it.speed + g_dv;
+      double Uc = U;  // the same bound within the cap (the spin's chord term is over a shorter turn)
       if (anvil_mass == 0.0 && s.anvil_normal_approach) {
         // Over the anvil's top face for the whole step (its box cannot be reached from a side):
         // only the downward speed of the lowest point closes the gap, at most the centroid's
-        // downward speed (gravity's share in the step included) plus the spin at the radius.
+        // downward speed (gravity's share in the step included) plus the spin at the radius
+        // (axis_closing_rate: the spin's share along the anvil's normal, spin_along, over the
+        // horizon and over the cap).
         const double h = units::length_to_sim(L_anvil), reach_full = b->radius + U * ahead;
         if (std::abs(it.c.x()) + reach_full < h && std::abs(it.c.y()) + reach_full < h) {
-          U = std::max(0.0, -it.v.z()) + g_dv + it.w.length() * b->radius;
+          const double descent = std::max(0.0, -it.v.z()) + g_dv;
+          if (s.axis_closing_rate) {
+            const btVector3 up(0, 0, 1);
+            U = descent + spin_along(up, it, ahead);
+            Uc = descent + spin_along(up, it, cap);
+          } else {
+            U = Uc = descent + it.w.length() * b->radius;
+          }
         }
       }
       // The bounding sphere's gap to the anvil's box (the centroid's height less the radius over
@@ -1224,7 +1257,7 @@ struct Lane::Impl {
       if (anvil_mass == 0.0 && sphere_gap > U * ahead) continue;  // cannot reach the anvil in a step
       const double a = f * units::length_to_sim(b->size);
       // cannot limit the step, whatever its gap (the bound below at a zero gap)
-      if (!(U > 0) || !(std::min(cap, std::max(a / U, it.own)) < dt)) continue;
+      if (!(Uc > 0) || !(std::min(cap, std::max(a / Uc, it.own)) < dt)) continue;
       double gap = 0.0;
       if (anvil_mass == 0.0) {
         gap = std::max(0.0, lowest_vertex_height(*b));
@@ -1232,7 +1265,7 @@ struct Lane::Impl {
         // height alone, as before.
         if (!over_anvil_top(it.c)) gap = std::max(gap, sphere_gap);
       }
-      double pair_dt = U > 0 ? std::min(cap, std::max((gap + a) / U, it.own)) : INFINITY;
+      double pair_dt = std::min(cap, std::max((gap + a) / Uc, it.own));
       if (H > cap && U > 0) pair_dt = std::max(gap / U - kFreeApproachCaps * cap, pair_dt);  // free until near the anvil
       dt = std::min(dt, pair_dt);
     }
@@ -1349,9 +1382,40 @@ struct Lane::Impl {
           g = refined_gap(*A.b, *B.b, g, dt, pair_step);
           pair_dt = pair_step(g);
         }
+        if (pair_dt < dt && s.axis_closing_rate) pair_dt = std::max(pair_dt, axis_step(A, B, a, cap));
         dt = std::min(dt, pair_dt);
       }
     }
+  }
+
+  // The largest rate at which body X's hull can advance along the unit axis n by its spin over a
+  // step of at most `len`: a point at r from the centroid turned by theta about w moves along n
+  // by at most theta |n x w^| r + (1 - cos theta) r <= theta r (|n x w^| + theta / 2); never
+  // more than the arc, |w| r (sim units).
+  static double spin_along(const btVector3& n, const Item& X, double len) {
+    const double wn = n.cross(X.w).length();
+    return X.r * std::min(X.wl, wn + 0.5 * X.wl * X.wl * len);
+  }
+  // axis_closing_rate: the step a pair allows along one axis n from A toward B, its contact
+  // normal (touching at the last step) or its last separating axis, at most `cap`. The gap of
+  // their projections on n, s_n (a lower bound on their distance when positive; its overlap an
+  // upper bound on their penetration), closes at most at (v_A - v_B).n plus both spins along n:
+  // the overlap along n grows by at most the allowance a over the step. 0 without an axis.
+  double axis_step(const Item& A, const Item& B, double a, double cap) const {
+    const Body* lo = A.id < B.id ? A.b : B.b;
+    const Body* hi = lo == A.b ? B.b : A.b;
+    btVector3 n(0, 0, 0);  // from lo toward hi
+    if (const auto it = in_contact.find({lo->id, hi->id}); it != in_contact.end()) {
+      n = -it->second;  // the normal pushes lo away from hi
+    } else if (const PairBound* e = find_pair(lo->id, hi->id); e && !e->axis.isZero()) {
+      n = axis_world(*e, *lo);
+    }
+    if (!(n.length2() > 0.5)) return 0.0;
+    if (lo != A.b) n = -n;  // from A toward B
+    const double sn = axis_gap(*A.b, *B.b, n);
+    const double mu = (A.v - B.v).dot(n) + spin_along(n, A, cap) + spin_along(n, B, cap);
+    if (!(mu > 0)) return cap;
+    return std::min(cap, (std::max(sn, 0.0) + a) / mu);
   }
 
   double choose_dt(double max_dt) {
@@ -1472,6 +1536,11 @@ const SimSettings& checked(const SimSettings& settings, const AnvilDefinition& a
 Lane::Lane(const model::Material& material, const SimSettings& settings, std::uint64_t seed, const AnvilDefinition& anvil)
     : impl_(std::make_unique<Impl>(material, checked(settings, anvil), seed, anvil.present, anvil.half_size, anvil.mass)) {}
 Lane::~Lane() = default;
+
+double Lane::first_fracture_energy(const model::Material& material, std::uint64_t seed, double size_class) {
+  model::Rng rng(splitmix64(seed));  // the lane's generator, as Impl makes it, before its first draw
+  return model::sample_fracture_energy(material, size_class, rng);
+}
 
 int Lane::add(const InitialBody& ib) {
   if (auto why = check_convex_polyhedron(ib.shape, 1e-6); !why.empty()) throw InputError("particle shape: " + why);

@@ -116,6 +116,11 @@ public:
   /// Adds a particle; returns its id. Throws InputError for a non-convex shape.
   int add(const InitialBody& body);
 
+  /// The initial fracture energy E_0 (unit: J/kg) that add() samples for the first particle of
+  /// a lane made with `material` and `seed` when the particle brings none, for a size class
+  /// `size_class` (unit: m): known before the lane runs (run_drops schedules by it).
+  static double first_fracture_energy(const model::Material& material, std::uint64_t seed, double size_class);
+
   /// Moves a body's centroid (back into the world if it was flying ballistically) to `position` (unit: m) with `velocity` (unit:
   /// m/s) and no spin, keeping its orientation or restoring the one it was created with: scripted repeated loadings (tests,
   /// studies).

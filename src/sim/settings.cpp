@@ -72,6 +72,8 @@ std::vector<SettingField> make_fields() {
        "keep a pair's separating axis in its first body's frame (fragments turning together keep their gap along it)");
   flag("refine_gaps", &SimSettings::refine_gaps,
        "bound the gap of a nearly touching pair along a separating axis (GJK) instead of its bounding spheres");
+  flag("axis_closing_rate", &SimSettings::axis_closing_rate,
+       "bound a step-setting pair's closing rate along its contact normal or separating axis too");
   flag("anvil_normal_approach", &SimSettings::anvil_normal_approach,
        "over the anvil's top face only the downward speed and spin close a body's gap");
   integer("solver_iterations", &SimSettings::solver_iterations, 1, 10000, false, "must be in [1, 10000]",

@@ -272,6 +272,8 @@ std::vector<FollowConfig> default_followup_grid() {
        [](sim::SimSettings& s) { s.anvil_normal_approach = !s.anvil_normal_approach; });
   vary("refine_gaps=" + std::string(d.refine_gaps ? "false" : "true"),
        [](sim::SimSettings& s) { s.refine_gaps = !s.refine_gaps; });
+  vary("axis_closing_rate=" + std::string(d.axis_closing_rate ? "false" : "true"),
+       [](sim::SimSettings& s) { s.axis_closing_rate = !s.axis_closing_rate; });
   vary("max_time_step=1us", [](sim::SimSettings& s) { s.max_time_step = 1e-6; });
   vary("max_time_step=5us", [](sim::SimSettings& s) { s.max_time_step = 5e-6; });
   vary("no free-flight steps (max_free_time_step = max_time_step)",
@@ -302,6 +304,7 @@ sim::SimSettings followup_reference(const sim::SimSettings& s) {
   // so no setting under study is its own reference.
   rs.anvil_normal_approach = false;
   rs.refine_gaps = false;
+  rs.axis_closing_rate = false;
   rs.skip_band_pairs = false;  // Bullet's narrowphase on every pair inside the contact band
   return rs;
 }

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "core/random.hpp"
 #include "scene/drop_scene.hpp"
 #include "scene/materials.hpp"
 #include "sim/drop.hpp"
@@ -438,19 +439,22 @@ TEST(Followup, RefinedGapLetsNearlyTouchingPairsTakeLongerSteps) {
   // Two 0.25 mm cubes face to face, 5 um apart (their bounding spheres overlap), one at rest and
   // one sliding past it at 5 m/s: nothing closes the gap. With the spheres only, the pair
   // allows (0 + a) / U = 2.5 um / 5 m/s = 0.5 us; along GJK's separating axis the gap is 5 um,
-  // so (5 + 2.5) um / 5 m/s = 1.5 us. Over 200 steps the hulls never overlap by more than the
-  // allowance (they do not overlap at all here: no contact event).
+  // so (5 + 2.5) um / 5 m/s = 1.5 us. Along that axis (axis_closing_rate) the pair does not
+  // close at all (no velocity along it, no spin): it allows the 2 us cap. Over 200 steps the
+  // hulls never overlap by more than the allowance (they do not overlap at all here: no
+  // contact event).
   const double e = 0.25e-3, gap = 5e-6, v = 5.0;
-  double first[2] = {0, 0};
-  for (bool refine : {false, true}) {
+  std::vector<double> first;
+  for (const auto& [refine, axis] : {std::pair{false, false}, std::pair{true, false}, std::pair{true, true}}) {
     SimSettings s;
     s.gravity = 0;
     s.max_time_step = 2e-6;  // above the refined step
     s.refine_gaps = refine;
+    s.axis_closing_rate = axis;
     Lane lane(copper(), s, 1, AnvilDefinition::none());
     lane.add(cube(e, Vec3(0, 0, 0), Vec3::Zero()));
     lane.add(cube(e, Vec3(0, e + gap, 0), Vec3(v, 0, 0)));
-    first[refine] = lane.step(1.0);
+    first.push_back(lane.step(1.0));
     double closest = INFINITY;
     for (int k = 0; k < 200; ++k) {
       lane.step(1.0);
@@ -458,11 +462,131 @@ TEST(Followup, RefinedGapLetsNearlyTouchingPairsTakeLongerSteps) {
       if (std::abs(b[1].position.x() - b[0].position.x()) < e)
         closest = std::min(closest, b[1].position.y() - b[0].position.y() - e);
     }
-    EXPECT_GT(closest, -0.01 * e) << "refine " << refine;
+    EXPECT_GT(closest, -0.01 * e) << "refine " << refine << " axis " << axis;
     EXPECT_TRUE(lane.events().empty());
   }
   EXPECT_NEAR(first[0], 0.01 * e / v, 1e-6 * first[0]);
   EXPECT_NEAR(first[1], (gap + 0.01 * e) / v, 1e-3 * first[1]);
+  EXPECT_EQ(first[2], 2e-6);
+}
+
+TEST(Followup, SpinAboutTheContactNormalDoesNotCloseTheGap) {
+  // A 0.25 mm cube 1 um above another cube (or the anvil), spinning about the vertical at
+  // 2e4 rad/s: its lower face turns in its plane, so nothing closes the gap. The full bound
+  // counts the spin at the radius, |w| r = 4.3 m/s, and the pair allows about 1 us (the cube's
+  // own step, f size over its rim speed, is the floor); along the vertical axis
+  // (axis_closing_rate) only the chord's second-order term is left and the pair allows the
+  // 2 us cap. Over 300 steps the cube's lowest point keeps its height: no contact, no event.
+  const double e = 0.25e-3, gap = 1e-6, w = 2e4;
+  for (bool on_anvil : {false, true}) {
+    double first[2] = {0, 0};
+    for (bool axis : {false, true}) {
+      SimSettings s;
+      s.gravity = 0;
+      s.axis_closing_rate = axis;
+      Lane lane(copper(), s, 1, on_anvil ? AnvilDefinition::box(0.05) : AnvilDefinition::none());
+      if (!on_anvil) lane.add(cube(e, Vec3(0, 0, -e / 2), Vec3::Zero()));
+      InitialBody top = cube(e, Vec3(0, 0, gap + e / 2), Vec3::Zero());
+      top.angular_velocity = Vec3(0, 0, w);
+      const int id = lane.add(top);
+      first[axis] = lane.step(1.0);
+      double lowest = INFINITY;
+      for (int k = 0; k < 300; ++k) {
+        lane.step(1.0);
+        for (const BodyView& b : lane.bodies()) {
+          if (b.id == id) lowest = std::min(lowest, lowest_z(b));
+        }
+      }
+      EXPECT_NEAR(lowest, gap, 1e-9) << "anvil " << on_anvil << " axis " << axis;
+      EXPECT_TRUE(lane.events().empty());
+    }
+    EXPECT_LT(first[0], 0.6 * SimSettings{}.max_time_step) << "anvil " << on_anvil;
+    EXPECT_EQ(first[1], SimSettings{}.max_time_step) << "anvil " << on_anvil;
+  }
+}
+
+TEST(Followup, AxisClosingRateStillStopsATumblingApproach) {
+  // A 0.25 mm cube 20 um above another cube (or the anvil), closing at 10 m/s while tumbling at
+  // 2e4 rad/s about a horizontal axis, so its corners swing down at up to 4.3 m/s more: along
+  // the vertical the spin counts in full, and with either bound the hulls overlap by at most
+  // the allowance, 1 % of the size, up to the first contact's end.
+  const double e = 0.25e-3, v = 10.0, w = 2e4;
+  for (bool on_anvil : {false, true}) {
+    for (bool axis : {false, true}) {
+      SimSettings s;
+      s.gravity = 0;
+      s.axis_closing_rate = axis;
+      Lane lane(copper(), s, 2, on_anvil ? AnvilDefinition::box(0.05) : AnvilDefinition::none());
+      if (!on_anvil) lane.add(cube(e, Vec3(0, 0, -e / 2), Vec3::Zero()));
+      // The falling cube with its body diagonal down from 20 um + the half diagonal.
+      InitialBody top = cube(e, Vec3::Zero(), Vec3(0, 0, -v));
+      const double half_diagonal = e * std::sqrt(3.0) / 2;
+      top.shape =
+          transformed(top.shape, Eigen::AngleAxisd(0.3, Vec3(1, 0, 0)).toRotationMatrix(), Vec3(0, 0, 20e-6 + half_diagonal));
+      top.angular_velocity = Vec3(w, 0, 0);
+      const int id = lane.add(top);
+      double deepest = INFINITY;
+      double t_hit = -1;
+      for (int k = 0; k < 100000 && (t_hit < 0 || lane.time() < t_hit + 1e-6); ++k) {
+        lane.step(1.0);
+        if (t_hit < 0 && !lane.events().empty()) t_hit = lane.time();
+        const std::vector<BodyView> b = lane.bodies();
+        double top_of_other = 0;  // the anvil's top face, or the resting cube's (it may move)
+        if (!on_anvil) {
+          top_of_other = -INFINITY;
+          for (const BodyView& x : b) {
+            if (x.id == id) continue;
+            for (const Vec3& p : x.local_shape.vertices) top_of_other = std::max(top_of_other, (x.position + x.rotation * p).z());
+          }
+        }
+        for (const BodyView& x : b) {
+          if (x.id == id) deepest = std::min(deepest, lowest_z(x) - top_of_other);
+        }
+      }
+      ASSERT_GE(t_hit, 0) << "anvil " << on_anvil << " axis " << axis;
+      EXPECT_GE(deepest, -0.01 * e * (1 + 1e-6)) << "anvil " << on_anvil << " axis " << axis;
+      EXPECT_LT(deepest, 0.5 * 0.01 * e) << "anvil " << on_anvil << " axis " << axis;  // it did reach the other
+    }
+  }
+}
+
+TEST(Followup, LanesMostLikelyToBreakRunFirst) {
+  // The fracture energy a lane will draw is known before it runs; run_drops' threads take the
+  // lanes in ascending order of it over the impact's specific energy, so a spec at a hundred
+  // times the energy comes first, and within a spec the fracture energies ascend.
+  const double size = 5e-3;
+  for (std::uint64_t seed : {1u, 7u}) {
+    SimSettings s;
+    Lane lane(copper(), s, seed);
+    InitialBody b = cube(size, Vec3(0, 0, 0.01), Vec3::Zero(), -1.0);
+    b.size = size;
+    lane.add(b);
+    EXPECT_EQ(lane.bodies().front().initial_fracture_energy, Lane::first_fracture_energy(copper(), seed, size));
+  }
+  DropSpec low = breaking_scene(6), high = breaking_scene(6);
+  high.impact_velocity = 10 * low.impact_velocity;  // never run: only ordered
+  high.seed = low.seed + 1;
+  const std::vector<DropSpec> specs{low, high};
+  std::vector<LaneJob> jobs;
+  for (size_t k = 0; k < specs.size(); ++k)
+    for (int i = 0; i < specs[k].count; ++i) jobs.push_back({k, i});
+  const std::vector<std::size_t> order = lane_order(specs, jobs);
+  ASSERT_EQ(order.size(), jobs.size());
+  std::vector<int> seen(jobs.size(), 0);
+  for (size_t j : order) seen.at(j) += 1;
+  for (int n : seen) EXPECT_EQ(n, 1);  // a permutation
+  for (size_t k = 0; k < 6; ++k) EXPECT_EQ(jobs[order[k]].spec, 1u) << k;
+  // The seed a lane runs with: run_drop_lane's (derive_seed of the spec's seed and the lane).
+  auto e0 = [&](size_t j) {
+    const DropSpec& d = specs[jobs[j].spec];
+    return Lane::first_fracture_energy(d.material, derive_seed(d.seed, static_cast<std::uint64_t>(jobs[j].lane)), d.size);
+  };
+  for (size_t k = 1; k < order.size(); ++k)
+    if (jobs[order[k]].spec == jobs[order[k - 1]].spec) {
+      EXPECT_LE(e0(order[k - 1]), e0(order[k])) << k;
+    }
+  // The results do not depend on the order: the pinned hashes (Determinism.*) are those of one
+  // thread and of two.
 }
 
 TEST(Followup, RefinedGapStillStopsAFastApproach) {

@@ -261,6 +261,22 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // (body_frame_axes), so fragments turning together keep their gap along it: fewer GJK
   // queries and other skip decisions inside the band and other refined gaps, hence other
   // manifolds and steps (with it off the previous value 0x50e6d499e51a4c31 comes out, below).
+  // 2026-12-20 (tenth pass): a pair that sets the step also has its closing rate bounded along
+  // its contact normal or separating axis (axis_closing_rate), and a body over the anvil counts
+  // only its spin's share along the normal: longer steps in the breaking lanes, so every step
+  // after the first breakage changes (with it off the previous value 0xa13e484e96a0f725 comes
+  // out, below).
+  EXPECT_EQ(a.state_hash, 0x7f6e3e6607e4625fULL) << std::hex << a.state_hash;
+}
+
+TEST(Determinism, FullClosingRateKeepsThePreviousPinnedHash) {
+  // The tenth pass's other changes (Bullet's CCD pass reads only the translation, the lanes'
+  // order on the threads) change nothing: with the full closing-rate bound the seventh to ninth
+  // passes' hash comes out.
+  DropSpec spec = small_scene(4);
+  spec.settings.axis_closing_rate = false;
+  const DropResult a = run_drop(spec, 1);
+  EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   EXPECT_EQ(a.state_hash, 0xa13e484e96a0f725ULL) << std::hex << a.state_hash;
 }
 
@@ -269,6 +285,7 @@ TEST(Determinism, WorldFrameAxesKeepThePreviousPinnedHash) {
   // needsCollision on a compact copy of the bodies' centroids, the step bound's compact sweep)
   // change nothing: with the axes in the world frame the sixth pass's hash comes out.
   DropSpec spec = small_scene(4);
+  spec.settings.axis_closing_rate = false;  // the closing rate along an axis came later
   spec.settings.body_frame_axes = false;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
@@ -278,6 +295,7 @@ TEST(Determinism, WorldFrameAxesKeepThePreviousPinnedHash) {
 TEST(Determinism, NarrowphaseInTheBandKeepsThePreviousPinnedHash) {
   DropSpec spec = small_scene(4);
   spec.settings.skip_band_pairs = false;
+  spec.settings.axis_closing_rate = false;  // the closing rate along an axis came later
   spec.settings.body_frame_axes = false;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
@@ -289,6 +307,7 @@ TEST(Determinism, CappedFreeFlightAndPreviousCapKeepTheirPinnedHash) {
   spec.settings.max_time_step = 1e-6;
   spec.settings.max_free_time_step = 1e-6;
   spec.settings.skip_band_pairs = false;
+  spec.settings.axis_closing_rate = false;  // the closing rate along an axis came later
   spec.settings.body_frame_axes = false;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
@@ -301,6 +320,7 @@ TEST(Determinism, PreviousEventPointAndCapKeepTheirPinnedHash) {
   spec.settings.max_time_step = 2e-6;
   spec.settings.max_free_time_step = 2e-6;  // every step capped, as then
   spec.settings.skip_band_pairs = false;
+  spec.settings.axis_closing_rate = false;  // the closing rate along an axis came later
   spec.settings.body_frame_axes = false;
   EXPECT_EQ(run_drop(spec, 2).state_hash, 0xa8a7aca66e9b79f9ULL);
 }
@@ -323,6 +343,7 @@ TEST(Determinism, PreviousStepBoundsKeepTheirPinnedHashes) {
   spec.settings.event_point = EventPoint::Impulse;  // and the event point and step cap of then
   spec.settings.max_time_step = 2e-6;
   spec.settings.max_free_time_step = 2e-6;
+  spec.settings.axis_closing_rate = false;  // the closing rate along an axis came later
   spec.settings.skip_band_pairs = false;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
@@ -342,6 +363,7 @@ TEST(Determinism, OwnSizeStepRuleReproducesThePreviousPinnedHash) {
   spec.settings.max_time_step = 2e-6;        // and the step cap of then
   spec.settings.max_free_time_step = 2e-6;
   spec.settings.event_point = EventPoint::Impulse;
+  spec.settings.axis_closing_rate = false;  // the closing rate along an axis came later
   spec.settings.skip_band_pairs = false;
   EXPECT_EQ(run_drop(spec, 2).state_hash, 0xf5788b8b79d5fb9cULL);
 }
