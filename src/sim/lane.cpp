@@ -1389,18 +1389,23 @@ struct Lane::Impl {
   }
 
   // The largest rate at which body X's hull can advance along the unit axis n by its spin over a
-  // step of at most `len`: a point at r from the centroid turned by theta about w moves along n
-  // by at most theta |n x w^| r + (1 - cos theta) r <= theta r (|n x w^| + theta / 2); never
-  // more than the arc, |w| r (sim units).
+  // step of at most `len` (sim units). A point at r from the centroid turned by theta about a
+  // fixed w moves along n by at most theta |n x w^| r + (1 - cos theta) r <= r (|n x w| t +
+  // |w|^2 t^2 / 2). Bullet turns the body with its spin after the step's gyroscopic term (and
+  // contacts): torque-free, Euler's equations give |dw/dt| <= |w|^2 / sqrt(3) (each
+  // |I_j - I_k| <= I_i), so |n x w| may grow by |w|^2 t / sqrt(3) within the step. Both
+  // second-order terms are covered by 1.5 |w|^2 len; never more than the arc, |w| r.
   static double spin_along(const btVector3& n, const Item& X, double len) {
     const double wn = n.cross(X.w).length();
-    return X.r * std::min(X.wl, wn + 0.5 * X.wl * X.wl * len);
+    return X.r * std::min(X.wl, wn + 1.5 * X.wl * X.wl * len);
   }
   // axis_closing_rate: the step a pair allows along one axis n from A toward B, its contact
   // normal (touching at the last step) or its last separating axis, at most `cap`. The gap of
   // their projections on n, s_n (a lower bound on their distance when positive; its overlap an
   // upper bound on their penetration), closes at most at (v_A - v_B).n plus both spins along n:
-  // the overlap along n grows by at most the allowance a over the step. 0 without an axis.
+  // the overlap along n grows by at most the allowance a over the step. An axis along which the
+  // two already overlap by more than a says nothing useful of their penetration (a stale axis,
+  // say, while they close along another): it gives 0, the full bound alone. 0 without an axis.
   double axis_step(const Item& A, const Item& B, double a, double cap) const {
     const Body* lo = A.id < B.id ? A.b : B.b;
     const Body* hi = lo == A.b ? B.b : A.b;
@@ -1413,6 +1418,7 @@ struct Lane::Impl {
     if (!(n.length2() > 0.5)) return 0.0;
     if (lo != A.b) n = -n;  // from A toward B
     const double sn = axis_gap(*A.b, *B.b, n);
+    if (!(sn >= -a)) return 0.0;
     const double mu = (A.v - B.v).dot(n) + spin_along(n, A, cap) + spin_along(n, B, cap);
     if (!(mu > 0)) return cap;
     return std::min(cap, (std::max(sn, 0.0) + a) / mu);

@@ -506,10 +506,11 @@ TEST(Followup, SpinAboutTheContactNormalDoesNotCloseTheGap) {
 }
 
 TEST(Followup, AxisClosingRateStillStopsATumblingApproach) {
-  // A 0.25 mm cube 20 um above another cube (or the anvil), closing at 10 m/s while tumbling at
-  // 2e4 rad/s about a horizontal axis, so its corners swing down at up to 4.3 m/s more: along
-  // the vertical the spin counts in full, and with either bound the hulls overlap by at most
-  // the allowance, 1 % of the size, up to the first contact's end.
+  // A 0.25 mm cube tilted by 0.3 rad, its lowest corner 20 um above another cube (or the
+  // anvil), closing at 10 m/s while tumbling at 2e4 rad/s about a horizontal axis, so its
+  // corners swing down at up to 4.3 m/s more: across the vertical the spin counts in full (the
+  // axis bound is then the full one), and with either bound the hulls overlap by at most the
+  // allowance, 1 % of the size, at the step of the first contact.
   const double e = 0.25e-3, v = 10.0, w = 2e4;
   for (bool on_anvil : {false, true}) {
     for (bool axis : {false, true}) {
@@ -518,36 +519,54 @@ TEST(Followup, AxisClosingRateStillStopsATumblingApproach) {
       s.axis_closing_rate = axis;
       Lane lane(copper(), s, 2, on_anvil ? AnvilDefinition::box(0.05) : AnvilDefinition::none());
       if (!on_anvil) lane.add(cube(e, Vec3(0, 0, -e / 2), Vec3::Zero()));
-      // The falling cube with its body diagonal down from 20 um + the half diagonal.
       InitialBody top = cube(e, Vec3::Zero(), Vec3(0, 0, -v));
-      const double half_diagonal = e * std::sqrt(3.0) / 2;
-      top.shape =
-          transformed(top.shape, Eigen::AngleAxisd(0.3, Vec3(1, 0, 0)).toRotationMatrix(), Vec3(0, 0, 20e-6 + half_diagonal));
+      top.shape = transformed(top.shape, Eigen::AngleAxisd(0.3, Vec3(1, 0, 0)).toRotationMatrix(), Vec3::Zero());
+      double zmin = INFINITY;
+      for (const Vec3& p : top.shape.vertices) zmin = std::min(zmin, p.z());
+      top.shape = transformed(top.shape, Mat3::Identity(), Vec3(0, 0, 20e-6 - zmin));
       top.angular_velocity = Vec3(w, 0, 0);
       const int id = lane.add(top);
-      double deepest = INFINITY;
-      double t_hit = -1;
-      for (int k = 0; k < 100000 && (t_hit < 0 || lane.time() < t_hit + 1e-6); ++k) {
+      double depth = INFINITY;
+      for (int k = 0; k < 100000 && lane.events().empty(); ++k) {
         lane.step(1.0);
-        if (t_hit < 0 && !lane.events().empty()) t_hit = lane.time();
-        const std::vector<BodyView> b = lane.bodies();
-        double top_of_other = 0;  // the anvil's top face, or the resting cube's (it may move)
-        if (!on_anvil) {
-          top_of_other = -INFINITY;
-          for (const BodyView& x : b) {
-            if (x.id == id) continue;
-            for (const Vec3& p : x.local_shape.vertices) top_of_other = std::max(top_of_other, (x.position + x.rotation * p).z());
-          }
-        }
-        for (const BodyView& x : b) {
-          if (x.id == id) deepest = std::min(deepest, lowest_z(x) - top_of_other);
+        // Below z = 0: into the anvil's top face, or the resting cube's (untouched so far).
+        for (const BodyView& x : lane.bodies()) {
+          if (x.id == id) depth = lowest_z(x);
         }
       }
-      ASSERT_GE(t_hit, 0) << "anvil " << on_anvil << " axis " << axis;
-      EXPECT_GE(deepest, -0.01 * e * (1 + 1e-6)) << "anvil " << on_anvil << " axis " << axis;
-      EXPECT_LT(deepest, 0.5 * 0.01 * e) << "anvil " << on_anvil << " axis " << axis;  // it did reach the other
+      ASSERT_FALSE(lane.events().empty()) << "anvil " << on_anvil << " axis " << axis;
+      EXPECT_GE(depth, -0.01 * e * (1 + 1e-6)) << "anvil " << on_anvil << " axis " << axis;
+      EXPECT_LT(depth, 0.0) << "anvil " << on_anvil << " axis " << axis;  // it did reach the other
     }
   }
+}
+
+TEST(Followup, AWobblingFlatBodyReachesTheAnvilWithinTheAllowance) {
+  // A flat 0.5 x 0.5 x 0.2 mm box 5 um above the anvil, spinning at 2e4 rad/s about an axis
+  // 0.1 rad off the vertical: torque-free, its spin precesses (unequal inertia), its corners dip
+  // and rise, and one of them reaches the anvil. Along the anvil's normal only the spin across
+  // it counts, plus the second-order terms of the turn and of the precession: the corner goes
+  // no deeper than 1 % of the box's sieve size below the top face before the contact is seen.
+  SimSettings s;
+  s.gravity = 0;
+  Lane lane(copper(), s, 3);
+  InitialBody b;
+  b.shape = make_box(Vec3(0.25e-3, 0.25e-3, 0.1e-3));
+  double zmin = INFINITY;
+  for (const Vec3& p : b.shape.vertices) zmin = std::min(zmin, p.z());
+  b.shape = transformed(b.shape, Mat3::Identity(), Vec3(0, 0, 5e-6 - zmin));
+  b.velocity = Vec3::Zero();
+  b.angular_velocity = 2e4 * Vec3(std::sin(0.1), 0, std::cos(0.1));
+  b.fracture_energy = 1e12;
+  lane.add(b);
+  const double sieve = lane.bodies()[0].size;
+  double depth = INFINITY;
+  for (int k = 0; k < 200000 && lane.events().empty() && lane.bodies_in_contact() == 0 && lane.time() < 2e-3; ++k) {
+    lane.step(1.0);
+    depth = lowest_z(lane.bodies()[0]);
+  }
+  ASSERT_GT(lane.bodies_in_contact() + static_cast<int>(lane.events().size()), 0);  // it did reach the anvil
+  EXPECT_GE(depth, -0.01 * sieve * (1 + 1e-6));
 }
 
 TEST(Followup, LanesMostLikelyToBreakRunFirst) {
