@@ -234,8 +234,12 @@ struct Lane::Impl {
   double energy_created = 0.0, replacement_created = 0.0, fines_energy = 0.0;
   double last_energy = NAN;
   // Pairs touching at the last step, with their mean contact normal (unit, sim frame, pushing
-  // the first body away from the second).
-  std::map<std::pair<int, int>, btVector3> in_contact;
+  // the first body away from the second) and Bullet's deepest penetration then (sim units).
+  struct ContactAxis {
+    btVector3 n{0, 0, 0};
+    double depth = 0.0;
+  };
+  std::map<std::pair<int, int>, ContactAxis> in_contact;
   std::vector<int> touching;  // per body index: touching anything
   int broken = 0;
   LaneTiming timing;
@@ -639,6 +643,7 @@ struct Lane::Impl {
         touch.a = a;
         touch.b = b;
         touch.add(p, n, pt.getAppliedImpulse());
+        touch.depth = std::max(touch.depth, units::length_to_si(-pt.getDistance()));
       }
     }
     return now;
@@ -739,7 +744,7 @@ struct Lane::Impl {
     in_contact.clear();
     for (const auto& [key, tc] : now) {
       const Vec3 n = tc.n.norm() > 0 ? Vec3(tc.n.normalized()) : Vec3::Zero();
-      in_contact[key] = vec_bt(n);
+      in_contact[key] = {vec_bt(n), units::length_to_sim(tc.depth)};
     }
   }
 
@@ -1402,26 +1407,29 @@ struct Lane::Impl {
   // axis_closing_rate: the step a pair allows along one axis n from A toward B, its contact
   // normal (touching at the last step) or its last separating axis, at most `cap`. The gap of
   // their projections on n, s_n (a lower bound on their distance when positive; its overlap an
-  // upper bound on their penetration), closes at most at (v_A - v_B).n plus both spins along n:
-  // the overlap along n grows by at most the allowance a over the step. An axis along which the
-  // two already overlap by more than a says nothing useful of their penetration (a stale axis,
-  // say, while they close along another): it gives 0, the full bound alone. 0 without an axis.
+  // upper bound on their penetration), closes at most at (v_A - v_B).n plus both spins along n.
+  // The overlap along n ends the step at most at the allowance a past the pair's penetration at
+  // the last step (Bullet's deepest point; 0 for a pair not touching then), as the full bound's
+  // pair penetrates at most a past touching: an axis along which they overlap by more than that
+  // (a stale axis, say, while they close along another) gives 0, the full bound alone.
   double axis_step(const Item& A, const Item& B, double a, double cap) const {
     const Body* lo = A.id < B.id ? A.b : B.b;
     const Body* hi = lo == A.b ? B.b : A.b;
     btVector3 n(0, 0, 0);  // from lo toward hi
+    double depth = 0.0;
     if (const auto it = in_contact.find({lo->id, hi->id}); it != in_contact.end()) {
-      n = -it->second;  // the normal pushes lo away from hi
+      n = -it->second.n;  // the normal pushes lo away from hi
+      depth = it->second.depth;
     } else if (const PairBound* e = find_pair(lo->id, hi->id); e && !e->axis.isZero()) {
       n = axis_world(*e, *lo);
     }
     if (!(n.length2() > 0.5)) return 0.0;
-    if (lo != A.b) n = -n;  // from A toward B
-    const double sn = axis_gap(*A.b, *B.b, n);
-    if (!(sn >= -a)) return 0.0;
+    if (lo != A.b) n = -n;                                    // from A toward B
+    const double room = axis_gap(*A.b, *B.b, n) + depth + a;  // how far the overlap may grow
+    if (!(room > 0)) return 0.0;
     const double mu = (A.v - B.v).dot(n) + spin_along(n, A, cap) + spin_along(n, B, cap);
     if (!(mu > 0)) return cap;
-    return std::min(cap, (std::max(sn, 0.0) + a) / mu);
+    return std::min(cap, room / mu);
   }
 
   double choose_dt(double max_dt) {

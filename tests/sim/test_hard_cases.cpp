@@ -266,7 +266,7 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // only its spin's share along the normal: longer steps in the breaking lanes, so every step
   // after the first breakage changes (with it off the previous value 0xa13e484e96a0f725 comes
   // out, below).
-  EXPECT_EQ(a.state_hash, 0xf091b75024599c1dULL) << std::hex << a.state_hash;
+  EXPECT_EQ(a.state_hash, 0xc3bba09c01078cb4ULL) << std::hex << a.state_hash;
 }
 
 TEST(Determinism, FullClosingRateKeepsThePreviousPinnedHash) {

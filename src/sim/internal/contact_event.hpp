@@ -22,6 +22,7 @@ struct Touch {
   Vec3 nj = Vec3::Zero();  ///< impulse-weighted sum of the normals (unit: impulse)
   double j = 0.0;          ///< total normal impulse (any unit, the same for every point)
   int count = 0;           ///< number of points (unit: count)
+  double depth = 0.0;      ///< deepest penetration of the points, Bullet's (unit: m, >= 0)
 
   /// Adds one point `point` (m) with unit normal `normal` and normal impulse `impulse` (>= 0).
   void add(const Vec3& point, const Vec3& normal, double impulse);
