@@ -91,6 +91,10 @@ public:
   }
 };
 
+// A lane's random generator as made from its seed, before any draw (Impl, and the fracture
+// energy its first particle draws: Lane::first_fracture_energy).
+model::Rng lane_rng(std::uint64_t seed) { return model::Rng(splitmix64(seed)); }
+
 // Rotation angle between two orientations (rad), rounded up.
 double rotation_angle(const btQuaternion& a, const btQuaternion& b) {
   const btQuaternion r = a.inverse() * b;
@@ -248,7 +252,7 @@ struct Lane::Impl {
   bool verify_skips = false;  // test aid: GJK checks every skipped narrowphase call
 
   Impl(const model::Material& m, const SimSettings& st, std::uint64_t sd, bool with_anvil, double half, double amass)
-      : mat(m), s(st), seed(sd), rng(splitmix64(sd)), L_anvil(half), anvil_mass(amass) {
+      : mat(m), s(st), seed(sd), rng(lane_rng(sd)), L_anvil(half), anvil_mass(amass) {
     world.setGravity(btVector3(0, 0, -s.gravity * units::kAcceleration));
     btContactSolverInfo& si = world.getSolverInfo();
     si.m_numIterations = s.solver_iterations;
@@ -1552,7 +1556,7 @@ Lane::Lane(const model::Material& material, const SimSettings& settings, std::ui
 Lane::~Lane() = default;
 
 double Lane::first_fracture_energy(const model::Material& material, std::uint64_t seed, double size_class) {
-  model::Rng rng(splitmix64(seed));  // the lane's generator, as Impl makes it, before its first draw
+  model::Rng rng = lane_rng(seed);
   return model::sample_fracture_energy(material, size_class, rng);
 }
 

@@ -115,9 +115,10 @@ struct SimSettings {
   /// With StepBound::Approach, a pair that would set the step also has its closing rate bounded
   /// along one axis: its contact normal (touching at the last step) or its last separating axis.
   /// Along a fixed unit axis n the gap of the two hulls' projections closes at most at
-  /// (v_A - v_B).n + |n x w_A| r_A + |n x w_B| r_B (plus the chord's second-order term), where
-  /// the full bound counts |v_A - v_B| and every spin whole; the overlap along n bounds the
-  /// penetration. The pair may take the larger of the two steps. Off: the full bound only.
+  /// (v_A - v_B).n + |n x w_A| r_A + |n x w_B| r_B (plus second-order terms for the turn's chord
+  /// and the spin's precession), where the full bound counts |v_A - v_B| and every spin whole;
+  /// the overlap along n bounds the penetration, and may grow by the allowance past the pair's
+  /// last depth. The pair may take the larger of the two steps. Off: the full bound only.
   bool axis_closing_rate = true;
   /// Pairs whose cached lower bound on their hull distance (GJK distance at a reference pose
   /// minus the relative motion since) exceeds Bullet's contact breaking threshold skip the

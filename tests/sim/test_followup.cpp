@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <memory>
 
 #include "core/random.hpp"
 #include "scene/drop_scene.hpp"
@@ -470,6 +471,17 @@ TEST(Followup, RefinedGapLetsNearlyTouchingPairsTakeLongerSteps) {
   EXPECT_EQ(first[2], 2e-6);
 }
 
+// A lane without gravity, with or without the closing rate along an axis, whose falling cube
+// of edge `e` meets either the anvil or a resting cube of the same edge just below z = 0.
+std::unique_ptr<Lane> over_a_cube_or_the_anvil(bool on_anvil, bool axis, std::uint64_t seed, double e) {
+  SimSettings s;
+  s.gravity = 0;
+  s.axis_closing_rate = axis;
+  auto lane = std::make_unique<Lane>(copper(), s, seed, on_anvil ? AnvilDefinition::box(0.05) : AnvilDefinition::none());
+  if (!on_anvil) lane->add(cube(e, Vec3(0, 0, -e / 2), Vec3::Zero()));
+  return lane;
+}
+
 TEST(Followup, SpinAboutTheContactNormalDoesNotCloseTheGap) {
   // A 0.25 mm cube 1 um above another cube (or the anvil), spinning about the vertical at
   // 2e4 rad/s: its lower face turns in its plane, so nothing closes the gap. The full bound
@@ -481,11 +493,8 @@ TEST(Followup, SpinAboutTheContactNormalDoesNotCloseTheGap) {
   for (bool on_anvil : {false, true}) {
     double first[2] = {0, 0};
     for (bool axis : {false, true}) {
-      SimSettings s;
-      s.gravity = 0;
-      s.axis_closing_rate = axis;
-      Lane lane(copper(), s, 1, on_anvil ? AnvilDefinition::box(0.05) : AnvilDefinition::none());
-      if (!on_anvil) lane.add(cube(e, Vec3(0, 0, -e / 2), Vec3::Zero()));
+      const std::unique_ptr<Lane> owner = over_a_cube_or_the_anvil(on_anvil, axis, 1, e);
+      Lane& lane = *owner;
       InitialBody top = cube(e, Vec3(0, 0, gap + e / 2), Vec3::Zero());
       top.angular_velocity = Vec3(0, 0, w);
       const int id = lane.add(top);
@@ -514,11 +523,8 @@ TEST(Followup, AxisClosingRateStillStopsATumblingApproach) {
   const double e = 0.25e-3, v = 10.0, w = 2e4;
   for (bool on_anvil : {false, true}) {
     for (bool axis : {false, true}) {
-      SimSettings s;
-      s.gravity = 0;
-      s.axis_closing_rate = axis;
-      Lane lane(copper(), s, 2, on_anvil ? AnvilDefinition::box(0.05) : AnvilDefinition::none());
-      if (!on_anvil) lane.add(cube(e, Vec3(0, 0, -e / 2), Vec3::Zero()));
+      const std::unique_ptr<Lane> owner = over_a_cube_or_the_anvil(on_anvil, axis, 2, e);
+      Lane& lane = *owner;
       InitialBody top = cube(e, Vec3::Zero(), Vec3(0, 0, -v));
       top.shape = transformed(top.shape, Eigen::AngleAxisd(0.3, Vec3(1, 0, 0)).toRotationMatrix(), Vec3::Zero());
       double zmin = INFINITY;
