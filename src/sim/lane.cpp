@@ -254,6 +254,9 @@ struct Lane::Impl {
   Impl(const model::Material& m, const SimSettings& st, std::uint64_t sd, bool with_anvil, double half, double amass)
       : mat(m), s(st), seed(sd), rng(lane_rng(sd)), L_anvil(half), anvil_mass(amass) {
     world.setGravity(btVector3(0, 0, -s.gravity * units::kAcceleration));
+    // Set before any proxy exists: a moving body's box in the broadphase tree reaches ahead of
+    // its motion (settings.hpp), so the tree re-inserts it less often.
+    broadphase.m_prediction = s.broadphase_prediction;
     btContactSolverInfo& si = world.getSolverInfo();
     si.m_numIterations = s.solver_iterations;
     si.m_splitImpulse = 1;

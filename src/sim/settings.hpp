@@ -137,6 +137,14 @@ struct SimSettings {
   /// gap along it; off: in the world frame, where their turning uses it up within a few steps
   /// and GJK is asked again (the sixth pass's rule, bit for bit).
   bool body_frame_axes = true;
+  /// Bullet's dynamic-tree broadphase (btDbvtBroadphase::m_prediction, dimensionless): a
+  /// moving body's box in the tree reaches ahead of its motion, along each axis it moves on, by
+  /// this fraction of its half extent (on top of Bullet's fixed 0.05 mm margin), so the tree
+  /// re-inserts it and re-collides it with the tree less often; the tree then holds somewhat
+  /// more pairs whose boxes overlap. 0 is Bullet's default. The pairs' contacts are the same;
+  /// the order in which Bullet finds pairs, so the solver's order and the state's rounding,
+  /// differ.
+  double broadphase_prediction = 0.25;
   /// Solver iterations per step (dimensionless). Fewer than about 100 leave a face-on
   /// impact of a cube asymmetric (spurious spin: 50 rad/s at 10 iterations).
   int solver_iterations = 100;

@@ -266,7 +266,33 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // only its spin's share along the normal: longer steps in the breaking lanes, so every step
   // after the first breakage changes (with it off the previous value 0xa13e484e96a0f725 comes
   // out, below).
+  // 2026-12-21 (eleventh pass): the broadphase's boxes reach ahead of the bodies' motion
+  // (broadphase_prediction 0.25): this scene's pairs are found in the same order, so its hash is
+  // unchanged; the default drop's changes (Determinism.BroadphasePredictionChangesOnlyThePairs
+  // Order pins a scene where it does).
   EXPECT_EQ(a.state_hash, 0xc3bba09c01078cb4ULL) << std::hex << a.state_hash;
+}
+
+TEST(Determinism, BroadphasePredictionChangesOnlyThePairsOrder) {
+  // The broadphase's boxes reaching ahead of the bodies' motion (broadphase_prediction) change
+  // when Bullet finds a pair, not which pairs touch: where that order reaches the solver (here,
+  // with the narrowphase run inside the contact band, every manifold is made at its pair's first
+  // visit) the state's rounding differs, the breakages and the mass do not. Pinned for 1 and 2
+  // threads.
+  DropSpec spec = small_scene(4);
+  spec.settings.skip_band_pairs = false;
+  const DropResult a = run_drop(spec, 1);
+  EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
+  spec.settings.broadphase_prediction = 0.0;
+  const DropResult b = run_drop(spec, 1);
+  EXPECT_NE(a.state_hash, b.state_hash);
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (size_t k = 0; k < a.particles.size(); ++k) {
+    EXPECT_EQ(a.particles[k].broken, b.particles[k].broken) << k;
+    EXPECT_EQ(a.particles[k].fragments, b.particles[k].fragments) << k;
+  }
+  EXPECT_LT(a.max_mass_error_relative, 1e-12);
+  EXPECT_EQ(a.state_hash, 0x55c685bc5445fbf8ULL) << std::hex << a.state_hash;
 }
 
 TEST(Determinism, FullClosingRateKeepsThePreviousPinnedHash) {
@@ -274,6 +300,7 @@ TEST(Determinism, FullClosingRateKeepsThePreviousPinnedHash) {
   // order on the threads) change nothing: with the full closing-rate bound the seventh to ninth
   // passes' hash comes out.
   DropSpec spec = small_scene(4);
+  spec.settings.broadphase_prediction = 0.0;  // the broadphase's prediction came later
   spec.settings.axis_closing_rate = false;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
@@ -285,7 +312,8 @@ TEST(Determinism, WorldFrameAxesKeepThePreviousPinnedHash) {
   // needsCollision on a compact copy of the bodies' centroids, the step bound's compact sweep)
   // change nothing: with the axes in the world frame the sixth pass's hash comes out.
   DropSpec spec = small_scene(4);
-  spec.settings.axis_closing_rate = false;  // the closing rate along an axis came later
+  spec.settings.broadphase_prediction = 0.0;  // the broadphase's prediction came later
+  spec.settings.axis_closing_rate = false;    // the closing rate along an axis came later
   spec.settings.body_frame_axes = false;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
@@ -294,6 +322,7 @@ TEST(Determinism, WorldFrameAxesKeepThePreviousPinnedHash) {
 
 TEST(Determinism, NarrowphaseInTheBandKeepsThePreviousPinnedHash) {
   DropSpec spec = small_scene(4);
+  spec.settings.broadphase_prediction = 0.0;  // the broadphase's prediction came later
   spec.settings.skip_band_pairs = false;
   spec.settings.axis_closing_rate = false;  // the closing rate along an axis came later
   spec.settings.body_frame_axes = false;
@@ -304,6 +333,7 @@ TEST(Determinism, NarrowphaseInTheBandKeepsThePreviousPinnedHash) {
 
 TEST(Determinism, CappedFreeFlightAndPreviousCapKeepTheirPinnedHash) {
   DropSpec spec = small_scene(4);
+  spec.settings.broadphase_prediction = 0.0;  // the broadphase's prediction came later
   spec.settings.max_time_step = 1e-6;
   spec.settings.max_free_time_step = 1e-6;
   spec.settings.skip_band_pairs = false;
@@ -316,6 +346,7 @@ TEST(Determinism, CappedFreeFlightAndPreviousCapKeepTheirPinnedHash) {
 
 TEST(Determinism, PreviousEventPointAndCapKeepTheirPinnedHash) {
   DropSpec spec = small_scene(4);
+  spec.settings.broadphase_prediction = 0.0;  // the broadphase's prediction came later
   spec.settings.event_point = EventPoint::Impulse;
   spec.settings.max_time_step = 2e-6;
   spec.settings.max_free_time_step = 2e-6;  // every step capped, as then
@@ -337,6 +368,7 @@ TEST(Determinism, PreviousStepBoundsKeepTheirPinnedHashes) {
   // OlderBodyStopsTheApproach`). Without refined gaps the cached bound sets more steps, so these
   // two changed (were 0xd69f252a6ebcaf53 and 0xfa4f8eb40d0755e2); the default's did not.
   DropSpec spec = small_scene(4);
+  spec.settings.broadphase_prediction = 0.0;  // the broadphase's prediction came later
   spec.settings.refine_gaps = false;
   spec.settings.anvil_normal_approach = false;
   spec.settings.fragment_hull_vertices = 0;
@@ -358,6 +390,7 @@ TEST(Determinism, OwnSizeStepRuleReproducesThePreviousPinnedHash) {
   // first-generation fragmenter against 0xbe62d2920f98e77f; with the second-generation one the
   // old rule gives 0xf5788b8b79d5fb9c, the value pinned before the step rule changed).
   DropSpec spec = small_scene(4);
+  spec.settings.broadphase_prediction = 0.0;  // the broadphase's prediction came later
   spec.settings.step_bound = StepBound::OwnSize;
   spec.settings.fragment_hull_vertices = 0;  // fragments' hulls capped at max_hull_vertices only, as then
   spec.settings.max_time_step = 2e-6;        // and the step cap of then
