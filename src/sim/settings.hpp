@@ -141,8 +141,8 @@ struct SimSettings {
   /// moving body's box in the tree reaches ahead of its motion, along each axis it moves on, by
   /// this fraction of its half extent (on top of Bullet's fixed 0.05 mm margin), so the tree
   /// re-inserts it and re-collides it with the tree less often; the tree then holds somewhat
-  /// more pairs whose boxes overlap. 0 is Bullet's default. The pairs' contacts are the same;
-  /// the order in which Bullet finds pairs, so the solver's order and the state's rounding,
+  /// more pairs whose boxes overlap. 0 is Bullet's default. For a given state Bullet finds the
+  /// same pairs and contacts, in another order, so the solver's order and the state's rounding
   /// differ.
   double broadphase_prediction = 0.25;
   /// Solver iterations per step (dimensionless). Fewer than about 100 leave a face-on

@@ -295,13 +295,20 @@ TEST(Determinism, BroadphasePredictionChangesOnlyThePairsOrder) {
   EXPECT_EQ(a.state_hash, 0x55c685bc5445fbf8ULL) << std::hex << a.state_hash;
 }
 
+// The small scene without the rules that came after the pinned values below: the closing rate
+// along an axis (tenth pass) and the broadphase's prediction (eleventh pass).
+DropSpec earlier_small_scene() {
+  DropSpec spec = small_scene(4);
+  spec.settings.axis_closing_rate = false;
+  spec.settings.broadphase_prediction = 0.0;
+  return spec;
+}
+
 TEST(Determinism, FullClosingRateKeepsThePreviousPinnedHash) {
   // The tenth pass's other changes (Bullet's CCD pass reads only the translation, the lanes'
   // order on the threads) change nothing: with the full closing-rate bound the seventh to ninth
   // passes' hash comes out.
-  DropSpec spec = small_scene(4);
-  spec.settings.broadphase_prediction = 0.0;  // the broadphase's prediction came later
-  spec.settings.axis_closing_rate = false;
+  DropSpec spec = earlier_small_scene();
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   EXPECT_EQ(a.state_hash, 0xa13e484e96a0f725ULL) << std::hex << a.state_hash;
@@ -311,9 +318,7 @@ TEST(Determinism, WorldFrameAxesKeepThePreviousPinnedHash) {
   // The seventh pass's other changes (the separation test's fast path ahead of Bullet's
   // needsCollision on a compact copy of the bodies' centroids, the step bound's compact sweep)
   // change nothing: with the axes in the world frame the sixth pass's hash comes out.
-  DropSpec spec = small_scene(4);
-  spec.settings.broadphase_prediction = 0.0;  // the broadphase's prediction came later
-  spec.settings.axis_closing_rate = false;    // the closing rate along an axis came later
+  DropSpec spec = earlier_small_scene();
   spec.settings.body_frame_axes = false;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
@@ -321,10 +326,8 @@ TEST(Determinism, WorldFrameAxesKeepThePreviousPinnedHash) {
 }
 
 TEST(Determinism, NarrowphaseInTheBandKeepsThePreviousPinnedHash) {
-  DropSpec spec = small_scene(4);
-  spec.settings.broadphase_prediction = 0.0;  // the broadphase's prediction came later
+  DropSpec spec = earlier_small_scene();
   spec.settings.skip_band_pairs = false;
-  spec.settings.axis_closing_rate = false;  // the closing rate along an axis came later
   spec.settings.body_frame_axes = false;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
@@ -332,12 +335,10 @@ TEST(Determinism, NarrowphaseInTheBandKeepsThePreviousPinnedHash) {
 }
 
 TEST(Determinism, CappedFreeFlightAndPreviousCapKeepTheirPinnedHash) {
-  DropSpec spec = small_scene(4);
-  spec.settings.broadphase_prediction = 0.0;  // the broadphase's prediction came later
+  DropSpec spec = earlier_small_scene();
   spec.settings.max_time_step = 1e-6;
   spec.settings.max_free_time_step = 1e-6;
   spec.settings.skip_band_pairs = false;
-  spec.settings.axis_closing_rate = false;  // the closing rate along an axis came later
   spec.settings.body_frame_axes = false;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
@@ -345,13 +346,11 @@ TEST(Determinism, CappedFreeFlightAndPreviousCapKeepTheirPinnedHash) {
 }
 
 TEST(Determinism, PreviousEventPointAndCapKeepTheirPinnedHash) {
-  DropSpec spec = small_scene(4);
-  spec.settings.broadphase_prediction = 0.0;  // the broadphase's prediction came later
+  DropSpec spec = earlier_small_scene();
   spec.settings.event_point = EventPoint::Impulse;
   spec.settings.max_time_step = 2e-6;
   spec.settings.max_free_time_step = 2e-6;  // every step capped, as then
   spec.settings.skip_band_pairs = false;
-  spec.settings.axis_closing_rate = false;  // the closing rate along an axis came later
   spec.settings.body_frame_axes = false;
   EXPECT_EQ(run_drop(spec, 2).state_hash, 0xa8a7aca66e9b79f9ULL);
 }
@@ -367,15 +366,13 @@ TEST(Determinism, PreviousStepBoundsKeepTheirPinnedHashes) {
   // older, much-turned body then made the bound too large; `Followup.PairBoundOfASpinning
   // OlderBodyStopsTheApproach`). Without refined gaps the cached bound sets more steps, so these
   // two changed (were 0xd69f252a6ebcaf53 and 0xfa4f8eb40d0755e2); the default's did not.
-  DropSpec spec = small_scene(4);
-  spec.settings.broadphase_prediction = 0.0;  // the broadphase's prediction came later
+  DropSpec spec = earlier_small_scene();
   spec.settings.refine_gaps = false;
   spec.settings.anvil_normal_approach = false;
   spec.settings.fragment_hull_vertices = 0;
   spec.settings.event_point = EventPoint::Impulse;  // and the event point and step cap of then
   spec.settings.max_time_step = 2e-6;
   spec.settings.max_free_time_step = 2e-6;
-  spec.settings.axis_closing_rate = false;  // the closing rate along an axis came later
   spec.settings.skip_band_pairs = false;
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
@@ -389,14 +386,12 @@ TEST(Determinism, OwnSizeStepRuleReproducesThePreviousPinnedHash) {
   // change nothing: with the old step rule the hash of the old rule comes out (checked on the
   // first-generation fragmenter against 0xbe62d2920f98e77f; with the second-generation one the
   // old rule gives 0xf5788b8b79d5fb9c, the value pinned before the step rule changed).
-  DropSpec spec = small_scene(4);
-  spec.settings.broadphase_prediction = 0.0;  // the broadphase's prediction came later
+  DropSpec spec = earlier_small_scene();
   spec.settings.step_bound = StepBound::OwnSize;
   spec.settings.fragment_hull_vertices = 0;  // fragments' hulls capped at max_hull_vertices only, as then
   spec.settings.max_time_step = 2e-6;        // and the step cap of then
   spec.settings.max_free_time_step = 2e-6;
   spec.settings.event_point = EventPoint::Impulse;
-  spec.settings.axis_closing_rate = false;  // the closing rate along an axis came later
   spec.settings.skip_band_pairs = false;
   EXPECT_EQ(run_drop(spec, 2).state_hash, 0xf5788b8b79d5fb9cULL);
 }
