@@ -55,6 +55,53 @@ public:
     btDiscreteDynamicsWorld::solveConstraints(info);
     solver_seconds += seconds_since(t0);
   }
+  // Bullet's swept boxes (SimSettings::broadphase_swept_boxes): a moving body's broadphase box
+  // also covers the pose it would reach in the step at its velocity before the solver (its
+  // "interpolation" transform, which nothing else here reads; Bullet's own CCD integrates its
+  // own prediction).
+  bool swept_boxes = true;
+  // Bullet's pass before the collision detection, without its no-ops: damping at zero
+  // (pow(1, dt) = 1, so the velocities are unchanged bit for bit; breaksim sets no damping) and,
+  // without swept boxes, the predicted pose only they read.
+  void predictUnconstraintMotion(btScalar dt) override {
+    for (int i = 0; i < m_nonStaticRigidBodies.size(); ++i) {
+      btRigidBody* body = m_nonStaticRigidBodies[i];
+      if (body->isStaticOrKinematicObject()) continue;
+      if (body->getLinearDamping() != 0 || body->getAngularDamping() != 0) body->applyDamping(dt);
+      if (swept_boxes) body->predictIntegratedTransform(dt, body->getInterpolationWorldTransform());
+    }
+  }
+  // Bullet's pass over the boxes (btCollisionWorld::updateAabbs, updateSingleAabb). Without
+  // swept boxes each box is the body's at its current pose, widened by Bullet's contact
+  // breaking threshold on each side as Bullet's is, and a sleeping body's box is not
+  // recomputed at every step: it does not move while it sleeps, and its box is set once more
+  // when it falls asleep (update_box, after its last motion), so it is what the pass would
+  // compute. (Bullet's own islands put a body to sleep only before the step's motion, after
+  // its box was computed.)
+  void updateAabbs() override {
+    if (swept_boxes) {
+      btDiscreteDynamicsWorld::updateAabbs();
+      return;
+    }
+    for (int i = 0; i < m_collisionObjects.size(); ++i) {
+      btCollisionObject* o = m_collisionObjects[i];
+      if (o->isActive() || o->isStaticObject()) update_box(o);
+    }
+  }
+  // One body's box at its current pose (without swept boxes).
+  void update_box(btCollisionObject* o) {
+    const btVector3 pad(gContactBreakingThreshold, gContactBreakingThreshold, gContactBreakingThreshold);
+    btVector3 lo, hi;
+    o->getCollisionShape()->getAabb(o->getWorldTransform(), lo, hi);
+    lo -= pad;
+    hi += pad;
+    // Bullet's guard for a box gone huge (a body flung away): its own pass handles it.
+    if (!o->isStaticObject() && !((hi - lo).length2() < 1e12)) {
+      updateSingleAabb(o);
+      return;
+    }
+    getBroadphase()->setAabb(o->getBroadphaseHandle(), lo, hi, m_dispatcher1);
+  }
   // Bullet's pass integrates every active body's whole transform (a quaternion round trip, a
   // sine and a cosine) only to compare the translation with the body's CCD threshold; the
   // sweep and its predictive manifold follow only past it. The translation is the same sum as
@@ -257,6 +304,7 @@ struct Lane::Impl {
     // Set before any proxy exists: a moving body's box in the broadphase tree reaches ahead of
     // its motion (settings.hpp), so the tree re-inserts it less often.
     broadphase.m_prediction = s.broadphase_prediction;
+    world.swept_boxes = s.broadphase_swept_boxes;
     btContactSolverInfo& si = world.getSolverInfo();
     si.m_numIterations = s.solver_iterations;
     si.m_splitImpulse = 1;
@@ -1470,6 +1518,7 @@ struct Lane::Impl {
           b->rb->setLinearVelocity(btVector3(0, 0, 0));
           b->rb->setAngularVelocity(btVector3(0, 0, 0));
           b->rb->setActivationState(ISLAND_SLEEPING);
+          if (!world.swept_boxes) world.update_box(b->rb.get());
         }
       } else {
         b->rest_time = 0;

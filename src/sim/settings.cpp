@@ -78,6 +78,8 @@ std::vector<SettingField> make_fields() {
        "over the anvil's top face only the downward speed and spin close a body's gap");
   real("broadphase_prediction", "broadphase_prediction", &SimSettings::broadphase_prediction, D::Dimensionless, "", 0, false, 10,
        false, "must be in [0, 10]", "broadphase boxes reach ahead of a body's motion by this fraction of their half extent");
+  flag("broadphase_swept_boxes", &SimSettings::broadphase_swept_boxes,
+       "a moving body's broadphase box also covers its predicted pose after the step (Bullet's default)");
   integer("solver_iterations", &SimSettings::solver_iterations, 1, 10000, false, "must be in [1, 10000]",
           "constraint solver iterations per step");
   real("solver_tolerance", "solver_tolerance_m_per_s", &SimSettings::solver_tolerance, D::Velocity, "m/s", 0, false, 1.0, false,

@@ -145,6 +145,18 @@ struct SimSettings {
   /// same pairs and contacts, in another order, so the solver's order and the state's rounding
   /// differ.
   double broadphase_prediction = 0.25;
+  /// Bullet's swept broadphase boxes: a moving body's box also covers the pose its velocity
+  /// would reach within the step before the solver acts (Bullet's default). Off (the default
+  /// since 2026-12-21): the box covers the body at its current pose, widened by Bullet's
+  /// contact breaking threshold on each side as Bullet's is, and a sleeping body's box is not
+  /// recomputed while it sleeps. The narrowphase adds points only within that threshold at the
+  /// current poses, so no pair that could hold a point is left out; how far a body moves in a
+  /// step is the step bound's business (its own sweep over the bodies, not the broadphase's
+  /// pairs), and Bullet's continuous collision detection, which integrates its own prediction,
+  /// stays on. Bullet no longer integrates every body's predicted pose before each step. The
+  /// pairs whose boxes overlapped only through the swept part are not visited, so for a given
+  /// state the other pairs come in another order and the state's rounding differs.
+  bool broadphase_swept_boxes = false;
   /// Solver iterations per step (dimensionless). Fewer than about 100 leave a face-on
   /// impact of a cube asymmetric (spurious spin: 50 rad/s at 10 iterations).
   int solver_iterations = 100;

@@ -276,6 +276,7 @@ std::vector<FollowConfig> default_followup_grid() {
        [](sim::SimSettings& s) { s.axis_closing_rate = !s.axis_closing_rate; });
   vary("broadphase_prediction=0 (Bullet's default)", [](sim::SimSettings& s) { s.broadphase_prediction = 0.0; });
   vary("broadphase_prediction=1", [](sim::SimSettings& s) { s.broadphase_prediction = 1.0; });
+  vary("broadphase_swept_boxes=true (Bullet's default)", [](sim::SimSettings& s) { s.broadphase_swept_boxes = true; });
   vary("max_time_step=1us", [](sim::SimSettings& s) { s.max_time_step = 1e-6; });
   vary("max_time_step=5us", [](sim::SimSettings& s) { s.max_time_step = 5e-6; });
   vary("no free-flight steps (max_free_time_step = max_time_step)",
@@ -307,8 +308,9 @@ sim::SimSettings followup_reference(const sim::SimSettings& s) {
   rs.anvil_normal_approach = false;
   rs.refine_gaps = false;
   rs.axis_closing_rate = false;
-  rs.skip_band_pairs = false;      // Bullet's narrowphase on every pair inside the contact band
-  rs.broadphase_prediction = 0.0;  // Bullet's broadphase as it comes (the tenth pass's reference, bit for bit)
+  rs.skip_band_pairs = false;        // Bullet's narrowphase on every pair inside the contact band
+  rs.broadphase_prediction = 0.0;    // Bullet's broadphase as it comes (the tenth pass's reference, bit for bit)
+  rs.broadphase_swept_boxes = true;  // with its swept boxes
   return rs;
 }
 

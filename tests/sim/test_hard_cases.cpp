@@ -270,7 +270,34 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   // (broadphase_prediction 0.25): this scene's pairs are found in the same order, so its hash is
   // unchanged; the default drop's changes (Determinism.BroadphasePredictionChangesOnlyThePairs
   // Order pins a scene where it does).
+  // 2026-12-21 (twelfth pass): the broadphase's boxes cover the bodies at their current poses,
+  // not also their predicted poses (broadphase_swept_boxes off), and sleeping bodies' boxes are
+  // not recomputed: this scene's pairs are again found in the same order, so its hash is
+  // unchanged (Determinism.UnsweptBoxesChangeOnlyThePairsOrder pins one where it is not).
   EXPECT_EQ(a.state_hash, 0xc3bba09c01078cb4ULL) << std::hex << a.state_hash;
+}
+
+TEST(Determinism, UnsweptBoxesChangeOnlyThePairsOrder) {
+  // Without swept boxes the broadphase leaves out the pairs whose boxes overlap only through
+  // a body's predicted pose; none of them can hold a contact point at the current poses. Where
+  // the pairs' order reaches the solver (the narrowphase run inside the contact band) the
+  // state's rounding differs, the breakages, the fragments and the mass do not. Pinned for 1
+  // and 2 threads.
+  DropSpec spec = small_scene(4);
+  spec.settings.skip_band_pairs = false;
+  const DropResult a = run_drop(spec, 1);
+  EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
+  spec.settings.broadphase_swept_boxes = true;
+  const DropResult b = run_drop(spec, 1);
+  EXPECT_NE(a.state_hash, b.state_hash);
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (size_t k = 0; k < a.particles.size(); ++k) {
+    EXPECT_EQ(a.particles[k].broken, b.particles[k].broken) << k;
+    EXPECT_EQ(a.particles[k].fragments, b.particles[k].fragments) << k;
+  }
+  EXPECT_LT(a.max_mass_error_relative, 1e-12);
+  EXPECT_LT(a.kinetic_energy_created, 1e-6 * a.impact_energy) << b.kinetic_energy_created;
+  EXPECT_EQ(a.state_hash, 0x339bbe608dbcf98cULL) << std::hex << a.state_hash;
 }
 
 TEST(Determinism, BroadphasePredictionChangesOnlyThePairsOrder) {
@@ -281,6 +308,7 @@ TEST(Determinism, BroadphasePredictionChangesOnlyThePairsOrder) {
   // threads.
   DropSpec spec = small_scene(4);
   spec.settings.skip_band_pairs = false;
+  spec.settings.broadphase_swept_boxes = true;  // Bullet's swept boxes, as pinned then
   const DropResult a = run_drop(spec, 1);
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   spec.settings.broadphase_prediction = 0.0;
@@ -296,11 +324,13 @@ TEST(Determinism, BroadphasePredictionChangesOnlyThePairsOrder) {
 }
 
 // The small scene without the rules that came after the pinned values below: the closing rate
-// along an axis (tenth pass) and the broadphase's prediction (eleventh pass).
+// along an axis (tenth pass), the broadphase's prediction (eleventh pass) and its boxes at the
+// current poses (twelfth pass).
 DropSpec earlier_small_scene() {
   DropSpec spec = small_scene(4);
   spec.settings.axis_closing_rate = false;
   spec.settings.broadphase_prediction = 0.0;
+  spec.settings.broadphase_swept_boxes = true;
   return spec;
 }
 

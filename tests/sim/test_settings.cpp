@@ -41,7 +41,7 @@ TEST(SettingsTable, EveryFieldOnceWithItsKeys) {
     EXPECT_EQ(find_setting(f.name), &f);
     EXPECT_NE(std::string(f.doc), "") << f.name;
   }
-  EXPECT_EQ(names.size(), 36u);  // every member of SimSettings
+  EXPECT_EQ(names.size(), 37u);  // every member of SimSettings
   EXPECT_EQ(find_setting("no_such_setting"), nullptr);
   const SimSettings d;
   EXPECT_EQ(std::get<std::string>(setting_value(d, *find_setting("contact_energy"))), "effective_mass");
