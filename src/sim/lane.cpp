@@ -454,15 +454,38 @@ struct Lane::Impl {
     btVector3 lo, hi;
     Body* b;
   };
-  std::vector<Box> boxes;  // reused between steps
+  std::vector<Box> boxes;                                   // reused between steps
+  std::vector<std::pair<Body*, State>> release_candidates;  // reused between steps
   void release_separated() {
-    bool any = false;
+    // The tests of a body alone come first (they read no other body); the boxes are built and
+    // sorted only when some body passes them. The bodies are then tested against the others'
+    // boxes in the same order as before, a body released earlier in the pass no longer counting
+    // as a neighbour, so the same bodies are released at the same steps.
+    release_candidates.clear();
+    const bool fixed_anvil = anvil && anvil_mass == 0.0;
     for (auto& b : bodies) {
       if (b->ballistic || !b->rb->isActive() || touches(*b)) continue;
-      any = true;
-      break;
+      const State st = state(*b);
+      // Off a fixed anvil for good: past its edge by more than its radius and moving away (free
+      // flight cannot bring it back to the side), or below the anvil and falling. (Until
+      // 2026-12-20 a body whose centroid had just left the footprint was released even when
+      // flying back toward the side, and then passed through it in closed form.) Without an
+      // anvil, or with a moving one, the footprint test as before.
+      const bool off_anvil =
+          fixed_anvil ? beyond_anvil(*b) || (st.x.z() + units::length_to_si(b->radius) < -0.5 * L_anvil && !(st.v.z() > 0))
+                      : std::abs(st.x.x()) > L_anvil || std::abs(st.x.y()) > L_anvil || st.x.z() < 0;
+      if (!(st.v.z() > 0) && !off_anvil) continue;
+      if (!off_anvil && st.x.z() - 0.5 * b->size < 0.1 * b->size) continue;  // still at the anvil
+      if (fixed_anvil && !off_anvil) {
+        // Moving up beside the anvil (its bounding sphere not wholly over the top face) with part
+        // of it possibly below the top face: it could still fly into the side.
+        const double r = units::length_to_si(b->radius);
+        const bool over_top = std::abs(st.x.x()) + r <= L_anvil && std::abs(st.x.y()) + r <= L_anvil;
+        if (!over_top && st.x.z() - r <= 0) continue;
+      }
+      release_candidates.push_back({b.get(), st});
     }
-    if (!any) return;
+    if (release_candidates.empty()) return;
     boxes.clear();
     double widest = 0;
     for (auto& b : bodies) {
@@ -475,19 +498,7 @@ struct Lane::Impl {
     }
     std::sort(boxes.begin(), boxes.end(),
               [](const Box& p, const Box& q) { return p.lo.x() < q.lo.x() || (p.lo.x() == q.lo.x() && p.b->id < q.b->id); });
-    for (auto& b : bodies) {
-      if (b->ballistic || !b->rb->isActive() || touches(*b)) continue;
-      const State st = state(*b);
-      // Off a fixed anvil for good: past its edge by more than its radius and moving away (free
-      // flight cannot bring it back to the side), or below the anvil and falling. (Until
-      // 2026-12-20 a body whose centroid had just left the footprint was released even when
-      // flying back toward the side, and then passed through it in closed form.) Without an
-      // anvil, or with a moving one, the footprint test as before.
-      const bool fixed_anvil = anvil && anvil_mass == 0.0;
-      const bool off_anvil =
-          fixed_anvil ? beyond_anvil(*b) || (st.x.z() + units::length_to_si(b->radius) < -0.5 * L_anvil && !(st.v.z() > 0))
-                      : std::abs(st.x.x()) > L_anvil || std::abs(st.x.y()) > L_anvil || st.x.z() < 0;
-      if (!(st.v.z() > 0) && !off_anvil) continue;
+    for (const auto& [b, st] : release_candidates) {
       btVector3 lo, hi;
       b->rb->getAabb(lo, hi);
       const double gap = units::length_to_sim(0.1 * b->size);
@@ -497,7 +508,7 @@ struct Lane::Impl {
       bool alone = true;
       for (; it != boxes.end() && it->lo.x() <= x_to; ++it) {
         const Body* o = it->b;
-        if (o == b.get() || o->ballistic) continue;
+        if (o == b || o->ballistic) continue;
         const btVector3 &olo = it->lo, &ohi = it->hi;
         if (lo.x() - gap <= ohi.x() && olo.x() <= hi.x() + gap && lo.y() - gap <= ohi.y() && olo.y() <= hi.y() + gap &&
             lo.z() - gap <= ohi.z() && olo.z() <= hi.z() + gap) {
@@ -506,21 +517,13 @@ struct Lane::Impl {
         }
       }
       if (!alone) continue;
-      if (!off_anvil && st.x.z() - 0.5 * b->size < 0.1 * b->size) continue;  // still at the anvil
-      if (fixed_anvil && !off_anvil) {
-        // Moving up beside the anvil (its bounding sphere not wholly over the top face) with part
-        // of it possibly below the top face: it could still fly into the side.
-        const double r = units::length_to_si(b->radius);
-        const bool over_top = std::abs(st.x.x()) + r <= L_anvil && std::abs(st.x.y()) + r <= L_anvil;
-        if (!over_top && st.x.z() - r <= 0) continue;
-      }
       b->ballistic = true;
       b->t_free = t;
       b->x0 = st.x;
       b->v0 = st.v;
       b->w0 = st.w;
       b->R0 = st.R;
-      b->e_ballistic = kinetic_energy(*b) + b->mass * s.gravity * st.x.z();
+      b->e_ballistic = kinetic_energy(*b, st) + b->mass * s.gravity * st.x.z();
       world.removeRigidBody(b->rb.get());
     }
   }
@@ -572,8 +575,8 @@ struct Lane::Impl {
     return cs;
   }
 
-  double kinetic_energy(const Body& b) const {  // J
-    const State st = state(b);
+  double kinetic_energy(const Body& b) const { return kinetic_energy(b, state(b)); }  // J
+  static double kinetic_energy(const Body& b, const State& st) {                      // J
     const Vec3 w = st.R.transpose() * st.w;
     return 0.5 * b.mass * st.v.squaredNorm() + 0.5 * w.cwiseProduct(w).dot(b.inertia_diag);
   }
@@ -581,7 +584,14 @@ struct Lane::Impl {
   // Ballistic bodies carry their energy at release: constant in closed form, no per-step pose.
   double mechanical_energy() const {
     double e = 0;
-    for (const auto& b : bodies) e += b->ballistic ? b->e_ballistic : kinetic_energy(*b) + b->mass * s.gravity * state(*b).x.z();
+    for (const auto& b : bodies) {
+      if (b->ballistic) {
+        e += b->e_ballistic;
+        continue;
+      }
+      const State st = state(*b);
+      e += kinetic_energy(*b, st) + b->mass * s.gravity * st.x.z();
+    }
     return e;
   }
 

@@ -294,6 +294,7 @@ std::vector<FollowConfig> default_followup_grid() {
     s.body_frame_axes = false;
   });
   vary("fragment_hull_vertices=16", [](sim::SimSettings& s) { s.fragment_hull_vertices = 16; });
+  vary("fragment_hull_vertices=20", [](sim::SimSettings& s) { s.fragment_hull_vertices = 20; });
   vary("fragment_hull_vertices=48", [](sim::SimSettings& s) { s.fragment_hull_vertices = 48; });
   vary("solver_iterations=50", [](sim::SimSettings& s) { s.solver_iterations = 50; });
   return grid;
