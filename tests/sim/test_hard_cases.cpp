@@ -277,6 +277,18 @@ TEST(Determinism, SameResultForOneAndTwoThreadsAndAPinnedHash) {
   EXPECT_EQ(a.state_hash, 0xc3bba09c01078cb4ULL) << std::hex << a.state_hash;
 }
 
+// Two runs of one scene whose pairs Bullet meets in another order: the state's rounding
+// differs (another hash), the breakages, the fragment counts and the exact mass do not.
+void expect_only_rounding_differs(const DropResult& a, const DropResult& b) {
+  EXPECT_NE(a.state_hash, b.state_hash);
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (size_t k = 0; k < a.particles.size(); ++k) {
+    EXPECT_EQ(a.particles[k].broken, b.particles[k].broken) << k;
+    EXPECT_EQ(a.particles[k].fragments, b.particles[k].fragments) << k;
+  }
+  EXPECT_LT(a.max_mass_error_relative, 1e-12);
+}
+
 TEST(Determinism, UnsweptBoxesChangeOnlyThePairsOrder) {
   // Without swept boxes the broadphase leaves out the pairs whose boxes overlap only through
   // a body's predicted pose; none of them can hold a contact point at the current poses. Where
@@ -289,13 +301,7 @@ TEST(Determinism, UnsweptBoxesChangeOnlyThePairsOrder) {
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   spec.settings.broadphase_swept_boxes = true;
   const DropResult b = run_drop(spec, 1);
-  EXPECT_NE(a.state_hash, b.state_hash);
-  ASSERT_EQ(a.particles.size(), b.particles.size());
-  for (size_t k = 0; k < a.particles.size(); ++k) {
-    EXPECT_EQ(a.particles[k].broken, b.particles[k].broken) << k;
-    EXPECT_EQ(a.particles[k].fragments, b.particles[k].fragments) << k;
-  }
-  EXPECT_LT(a.max_mass_error_relative, 1e-12);
+  expect_only_rounding_differs(a, b);
   EXPECT_LT(a.kinetic_energy_created, 1e-6 * a.impact_energy) << b.kinetic_energy_created;
   EXPECT_EQ(a.state_hash, 0x339bbe608dbcf98cULL) << std::hex << a.state_hash;
 }
@@ -313,13 +319,7 @@ TEST(Determinism, BroadphasePredictionChangesOnlyThePairsOrder) {
   EXPECT_EQ(a.state_hash, run_drop(spec, 2).state_hash);
   spec.settings.broadphase_prediction = 0.0;
   const DropResult b = run_drop(spec, 1);
-  EXPECT_NE(a.state_hash, b.state_hash);
-  ASSERT_EQ(a.particles.size(), b.particles.size());
-  for (size_t k = 0; k < a.particles.size(); ++k) {
-    EXPECT_EQ(a.particles[k].broken, b.particles[k].broken) << k;
-    EXPECT_EQ(a.particles[k].fragments, b.particles[k].fragments) << k;
-  }
-  EXPECT_LT(a.max_mass_error_relative, 1e-12);
+  expect_only_rounding_differs(a, b);
   EXPECT_EQ(a.state_hash, 0x55c685bc5445fbf8ULL) << std::hex << a.state_hash;
 }
 
